@@ -44,7 +44,8 @@ import numpy as np
 
 from auv_msgs_py.loops import LOOP_JOINT, LOOPS
 
-__all__ = ['Trace', 'run_python', 'run_compiled', 'run_loops', 'schedule_arrays']
+__all__ = ['Trace', 'run_python', 'run_compiled', 'run_loops', 'run_outage',
+           'schedule_arrays']
 
 
 @dataclass
@@ -152,6 +153,43 @@ def run_loops(loops, initial, duration, setpoints, period=0.01, dt=0.005, params
         prt.command(held, 0.0)
     runtimes = {kind: LoopRuntime(kind, loop, nominal_dt=period) for kind, loop in loops.items()}
     return run_python(prt, runtimes, [(0.0, dict(setpoints))], int(round(duration / period)) + 1)
+
+
+def run_outage(loops, initial, actuators, setpoints, lost, last_command, outage, after,
+               period=0.01, dt=0.005, cmd_timeout=0.5, params=None):
+    """Fault study: the controller of loop ``lost`` dies at t = 0 and a fresh one takes over
+    ``outage`` s later -- what ``auv bringup`` does when a controller is killed and respawned.
+
+    The run starts from a logged moment: the noise-free plant at the ``VehicleState``
+    ``initial`` with its applied ``actuators`` ``(stern_plane, rudder, propeller)``
+    (:meth:`auv_model.plant.Plant.reset`). The plant holds the dead controller's
+    ``last_command`` until it is older than ``cmd_timeout`` and then puts the joint at neutral
+    (:class:`auv_model.plant_runtime.PlantRuntime`, as the plant node); the other ``loops`` run
+    on with ``setpoints`` (loop -> value). At ``outage`` the lost loop's controller restarts as
+    a respawned node does: reset from the state it measures and the value applied at that step,
+    with its setpoint, and the run goes on for ``after`` s. Returns one :class:`Trace` of both
+    phases (the lost loop's columns are NaN / 0 during the outage).
+    """
+    from auv_model.plant import Plant
+    from auv_model.plant_runtime import PlantRuntime
+
+    from .runtime import LoopRuntime
+    plant = Plant(params=params, dt=dt)
+    plant.reset(initial, actuators=actuators)
+    prt = PlantRuntime(plant, round(period * 1e9), cmd_timeout)
+    prt.command({LOOP_JOINT[lost]: last_command}, 0.0)
+    runtimes = {kind: LoopRuntime(kind, loop, nominal_dt=period)
+                for kind, loop in loops.items() if kind != lost}
+    others = {kind: v for kind, v in setpoints.items() if kind != lost}
+    down = run_python(prt, runtimes, [(0.0, others)], max(1, int(round(outage / period))))
+    prt.advance(down.t[-1])
+    t_back = prt.stamp_ns * 1e-9
+    runtimes[lost] = LoopRuntime(lost, loops[lost], nominal_dt=period)
+    back = run_python(prt, runtimes, [(t_back, {lost: setpoints[lost]})],
+                      int(round(after / period)) + 1)
+    return Trace(*(np.concatenate([getattr(down, f), getattr(back, f)])
+                   for f in ('t', 'position', 'euler', 'nu', 'setpoint', 'command', 'actuator')),
+                 down.stable and back.stable, down.wall_s + back.wall_s)
 
 
 def schedule_arrays(schedule):

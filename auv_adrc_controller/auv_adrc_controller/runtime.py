@@ -116,6 +116,9 @@ class LoopRuntime:
         self.applied_at = collections.OrderedDict()  # stamp [ns] -> applied value, newest last
         self.pending = []   # (stamp_ns, state, dt) held from a reset waiting for its applied value
         self.answers = []   # (stamp_ns, command) of held steps, answered, not yet taken
+        #: ``(stamp_ns, applied value)`` of the latest reset: the state at which this loop took
+        #: (back) control and the actuator value it took over from.
+        self.last_reset = None
         #: Set by the node while a stamped ``actuators/state`` publisher is on the graph, so even
         #: the first reset (a respawned controller) waits for the value of its step.
         self.expect_applied = False
@@ -161,12 +164,15 @@ class LoopRuntime:
         every held step in order."""
         held, self.pending = self.pending, []
         stamp_ns, state, _ = held[0]
-        self._reset(state, self.applied_for(stamp_ns))
+        self._reset(state, self.applied_for(stamp_ns), stamp_ns)
         self.needs_reset = False
         self.answers.extend((s, self._update(st, dt)) for s, st, dt in held)
 
-    def _reset(self, state, applied=None):
-        self.loop.reset(state, command=self.applied if applied is None else applied)
+    def _reset(self, state, applied=None, stamp_ns=None):
+        command = self.applied if applied is None else applied
+        self.loop.reset(state, command=command)
+        if stamp_ns is not None:
+            self.last_reset = (stamp_ns, command)
 
     def set_setpoint(self, value):
         """Use a new (already validated, SI) setpoint from the next state on."""
@@ -224,7 +230,7 @@ class LoopRuntime:
                 self.needs_reset = True
                 self.pending = [(stamp_ns, state, dt)]
                 return None
-            self._reset(state, self.applied_for(stamp_ns))
+            self._reset(state, self.applied_for(stamp_ns), stamp_ns)
             self.needs_reset = False
         return self._update(state, dt)
 

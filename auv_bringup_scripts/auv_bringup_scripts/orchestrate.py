@@ -161,6 +161,7 @@ class Orchestrator:
         width = max([len(c.spec.name) for c in self.children] + [7])
         self._width = width
         self.monitor = None
+        self._carry_files = []       # parameter files of respawns (carried setpoints)
 
     # ------------------------------------------------------------------ output
 
@@ -199,10 +200,41 @@ class Orchestrator:
     def _env(self, spec):
         return isolated_env(self.domain_id, extra=spec.env)
 
+    def _carried_setpoints(self, child):
+        """``argv`` of a respawn: the controllers start with the setpoints they last reported
+        active (parameter ``setpoint``, in a parameter file of their fully qualified names); the
+        one-shot ``auv setpoint`` that sent them has exited, its latched sample with it."""
+        spec = child.spec
+        argv = list(spec.argv)
+        if self.monitor is None or not child.respawns:
+            return argv
+        carried = {t.fqn: self.monitor.active[t.fqn] for t in spec.targets
+                   if t.fqn in self.monitor.active}
+        if not carried:
+            return argv
+        import tempfile
+        fd, path = tempfile.mkstemp(prefix=f'auv_bringup_{os.getpid()}_', suffix='.yaml')
+        with os.fdopen(fd, 'w') as f:
+            for fqn, value in carried.items():
+                f.write(f'{fqn}:\n  ros__parameters:\n    setpoint: {float(value)!r}\n')
+        self._carry_files.append(path)
+        self.log(f'{spec.name}: respawning with the active setpoint'
+                 + ', '.join(f' {fqn} {v:g}' for fqn, v in carried.items()))
+        if not spec.members:
+            return argv + ['--params-file', path]
+        argv = argv[:argv.index('--node')]   # a container: every member gets the file
+        for m in spec.members:
+            argv += ['--node', f'{m.package}/{m.executable}', *m.node_args, '--params-file', path]
+        return argv
+
     def _start(self, child):
         spec = child.spec
+        argv = self._carried_setpoints(child)
+        if self.monitor is not None:
+            for t in spec.targets:
+                self.monitor.remember_setpoint(t)
         try:
-            proc = start_process(list(spec.argv), env=self._env(spec), stdout=subprocess.PIPE,
+            proc = start_process(argv, env=self._env(spec), stdout=subprocess.PIPE,
                                  stderr=subprocess.STDOUT, parent_death_signal=signal.SIGTERM)
         except OSError as e:
             self.log(f'cannot start {spec.name} ({spec.argv[0]}): {e.strerror}')
@@ -394,6 +426,11 @@ class Orchestrator:
             self._shutdown()
             if self.monitor is not None:
                 self.monitor.close()
+            for path in self._carry_files:
+                try:
+                    os.unlink(path)
+                except OSError:
+                    pass
             for sig, handler in old.items():
                 signal.signal(sig, handler)
         return self.exit_code

@@ -82,8 +82,17 @@ class Plant:
         self.reset(initial)
 
     # ------------------------------------------------------------------------------------
-    def reset(self, initial=None):
-        """Restart at ``initial`` (or the constructor's), actuators neutral, streams reseeded."""
+    def reset(self, initial=None, actuators=None):
+        """Restart at ``initial`` (or the constructor's), streams reseeded.
+
+        The actuators restart neutral, or at ``actuators`` ``(stern_plane [rad], rudder [rad],
+        propeller [rad/s])``: the applied values of a logged step (``actuators/state``), so a run
+        can continue from a recorded moment (a shaft at cruise speed does not spin up from rest).
+        """
+        act = np.zeros(3) if actuators is None else np.array(actuators, dtype=float)
+        if act.shape != (3,) or not np.all(np.isfinite(act)):
+            raise ValueError(f'actuators must be 3 finite values (stern_plane, rudder, '
+                             f'propeller), got {actuators!r}')
         if initial is None:
             initial = self._initial
         if initial is None:
@@ -92,9 +101,9 @@ class Plant:
             raise ValueError('initial must be a VehicleState or None')
         self._x = initial.as_vector()
         self._t = initial.t
-        self._act = np.zeros(3)
+        self._act = act
         self._tracker.reset()
-        self._act_state = ActuatorState()
+        self._act_state = ActuatorState(*(float(a) for a in act))
         self._rng_current, self._rng_noise = random_streams(self.seed)
         self._b = (self.current.initial(self._rng_current) if self.current is not None
                    else np.zeros(3))

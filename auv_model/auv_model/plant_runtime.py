@@ -34,7 +34,7 @@ from auv_msgs_py.frames import ALL_JOINTS, JOINT_PROPELLER, JOINT_RUDDER, JOINT_
 
 from auv_model.state import ActuatorCommand
 
-__all__ = ['PlantRuntime', 'CommandReport']
+__all__ = ['PlantRuntime', 'CommandReport', 'periods_due']
 
 
 @dataclass
@@ -140,3 +140,14 @@ class PlantRuntime:
             self.plant.step(cmd)
         self.k += 1
         return cmd
+
+
+def periods_due(elapsed_s, done, period_s, limit):
+    """``(to integrate now, skipped)`` periods for a real-time plant: ``done`` periods have been
+    integrated in the ``elapsed_s`` wall seconds since the base, so the model keeps pace with
+    the wall clock its stamps come from. A timer tick that comes late (a busy machine skips timer
+    periods; rcl does not call a timer twice) owes the periods it missed: at least 1, at most
+    ``limit``; the rest of a longer stall is ``skipped`` (not integrated, reported).
+    """
+    due = int(math.floor(elapsed_s / period_s + 0.5)) - done
+    return max(1, min(due, limit)), max(0, due - limit)

@@ -33,6 +33,7 @@ loop first: a NaN, an out-of-range value or an unknown variant is refused with t
 old value stays; an accepted change swaps the loop in bumplessly (reset to the measured state).
 """
 
+import math
 import time
 
 from rclpy.clock import Clock, ClockType
@@ -52,6 +53,12 @@ from auv_msgs_py.validate import SETPOINT_LIMITS, ValidationError
 from auv_adrc_controller.runtime import (build_loop, COMMON_PARAMETERS, LOOP_JOINT,  # noqa: F401
                                          loop_parameters, LoopRuntime)
 from auv_adrc_controller.setpoint_inbox import SetpointInbox
+
+
+#: ``setpoint``: the loop's setpoint from the start (SI, as on ``setpoint/<loop>``); NaN = none.
+START_SETPOINT = ('setpoint', math.nan, 'setpoint to start with, SI as on the setpoint topic '
+                  '(NaN: none until one arrives there; a later sample replaces it); auv bringup '
+                  'sets it on a respawn to the last active one', None, None, True)
 
 
 def top_speed():
@@ -112,6 +119,17 @@ class LoopNode(Node):
                                  shell.to_qos_profile(qos.STATE))
         self.pub_active = self.create_publisher(Float64, topics.active_setpoint_topic(kind),
                                                 shell.to_qos_profile(qos.ACTIVE_SETPOINT))
+        # A start-up setpoint: a value of this run, not configuration, so not in the shipped
+        # parameter files. `auv bringup` sets it when it respawns a controller, to the setpoint
+        # that controller last reported active (the one-shot `auv setpoint` that sent it is gone).
+        start = shell.declare_many(self, [START_SETPOINT])['setpoint']
+        if math.isfinite(start):
+            try:
+                value = convert.parse_setpoint(kind, Float64(data=start), self.setpoint_limits())
+            except ValidationError as err:
+                raise ValueError(f'parameter setpoint: {err}') from None  # main exits 2
+            self.get_logger().info(f'start-up setpoint {value:g} (parameter setpoint)')
+            self._activate(value)
         sp_topic = topics.SETPOINT_TOPICS[kind]
         # Two subscriptions, one topic: transient-local for late joiners, volatile for
         # `ros2 topic pub`. A volatile publisher matches only the second; that the first reports
@@ -145,7 +163,7 @@ class LoopNode(Node):
                     if 'frame_id' in err.field else '')
             self.get_logger().warning(f'odom dropped: {err}{hint}', throttle_duration_sec=1.0)
             return
-        was_failsafe = self.rt.failsafe
+        was_failsafe, reset = self.rt.failsafe, self.rt.last_reset
         u = self.rt.on_state(state.stamp_ns, state, self.now_s())
         if self.rt.gap is not None:
             applied = ('the value applied at that step' if self.rt.pending else
@@ -162,6 +180,14 @@ class LoopNode(Node):
             self._publish_command(*answer)
         if u is not None:  # None: held, a reset waiting for the actuators/state of its step
             self._publish_command(state.stamp_ns, u)
+        self._log_reset(reset)
+
+    def _log_reset(self, before):
+        """Say at which state this loop took (back) control: the first command's stamp."""
+        if self.rt.last_reset is not None and self.rt.last_reset is not before:
+            stamp_ns, applied = self.rt.last_reset
+            self.get_logger().info(f'in control from the state stamped {stamp_ns * 1e-9:.3f} s, '
+                                   f'from the applied {self.joint} {applied:.4g}')
 
     def _publish_command(self, stamp_ns, u):
         self.pub_cmd.publish(convert.build_joint_command(self.joint, u, stamp_ns))
@@ -175,9 +201,11 @@ class LoopNode(Node):
             return
         if value is not None:
             stamp_ns = convert.stamp_to_ns(msg.header.stamp)  # the step's, as its odometry
+            reset = self.rt.last_reset
             self.rt.set_applied(value, stamp_ns)
             for answer in self.rt.take_answers():  # held steps, now with their applied value
                 self._publish_command(*answer)
+            self._log_reset(reset)
 
     def setpoint_limits(self):
         vmax = self.common['max_speed'] or self.top_speed
@@ -196,6 +224,10 @@ class LoopNode(Node):
             self.get_logger().warning(f'setpoint refused: {err}; keeping the previous ({kept})')
             self.publish_diagnostics()  # the refused publisher learns why now, not in 1 s
             return
+        self._activate(value)
+
+    def _activate(self, value):
+        """Make a validated setpoint active and report it (``active_setpoint``, the log)."""
         changed, lines = self.inbox.apply(value, time.monotonic())
         if not changed:
             return

@@ -44,6 +44,8 @@ class BringupMonitor:
                    signal_handler_options=SignalHandlerOptions.NO)
         self.node = rclpy.create_node('auv_bringup_monitor', context=self.context,
                                       start_parameter_services=False)
+        self.active = {}      # controller FQN -> the setpoint it last reported active (SI)
+        self._active_subs = {}
         self.counts = {}      # (topic, match) -> messages seen
         self._matchers = {}   # topic -> set of match tuples
         self._subs = {}
@@ -77,6 +79,21 @@ class BringupMonitor:
         self._subs[topic] = self.node.create_subscription(msg_type, topic, self._counter(topic),
                                                           profile)
         return True
+
+    def remember_setpoint(self, spec):
+        """Keep the setpoint the controller node ``spec`` reports active (``active_setpoint``,
+        latched), so a respawn can start with it; other nodes are ignored."""
+        from std_msgs.msg import Float64
+
+        from auv_msgs_py import qos, topics
+        from auv_msgs_py.nodes import shell
+        loop = next((k for k in topics.LOOPS if spec.node_name == f'{k}_controller'), None)
+        if loop is None or spec.fqn in self._active_subs:
+            return
+        topic = f'{spec.namespace.rstrip("/")}/{topics.active_setpoint_topic(loop)}'
+        self._active_subs[spec.fqn] = self.node.create_subscription(
+            Float64, topic, lambda msg, fqn=spec.fqn: self.active.__setitem__(fqn, msg.data),
+            shell.to_qos_profile(qos.ACTIVE_SETPOINT))
 
     def watch(self, spec):
         """Subscribe to the ready topic of ``spec`` (type from the contract, else the graph)."""

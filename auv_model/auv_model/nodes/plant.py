@@ -25,7 +25,10 @@ event trace for measurements made after the run (:mod:`auv_model.plant_trace`).
 Modes
 -----
 * real time (default): a steady wall timer advances the model one publish period per tick;
-  stamps are the node's clock.
+  stamps are the node's clock. A late tick (a busy machine skips timer periods) integrates the
+  periods it missed, with the commands held, so the model keeps pace with its stamps (at most
+  ``MAX_CATCH_UP_S`` at once; the rest of a longer stall is skipped and reported);
+  ``caught_up_periods`` and ``skipped_s`` on ``/diagnostics`` count both.
 * ``use_sim_time:=true``: stamps are simulation time (``k * period``), published on ``/clock``; the
   model advances ``real_time_factor`` times faster than the wall clock, but never more than
   ``max_lead`` simulated seconds ahead of a controller's last command (a stalled controller pauses
@@ -71,7 +74,7 @@ from auv_model.parameters import check_plant_values, describe_disturbance, \
     disturbance_change, disturbance_models, DISTURBANCE_PARAMETERS, PLANT_PARAMETERS as PARAMETERS
 from auv_model.params import Remus100Params
 from auv_model.plant import Plant
-from auv_model.plant_runtime import PlantRuntime
+from auv_model.plant_runtime import PlantRuntime, periods_due
 from auv_model.plant_trace import latency_summary_ms, trace_path, TraceWriter
 from auv_model.state import ActuatorCommand, VehicleState
 
@@ -164,6 +167,9 @@ class PlantNode(Node):
             self.create_timer(0.05, self.check_lockstep, clock=self.steady)
         else:
             self.publish_state()
+            self.rt_base = (time.monotonic(), self.rt.k)  # real time: model time vs wall time
+            self.caught_up = 0       # periods integrated by late ticks
+            self.skipped_s = 0.0     # model time not integrated after a stall [s]
             period = self.rt.period_ns * 1e-9
             if self.sim_time:
                 period /= p['real_time_factor']
@@ -221,10 +227,31 @@ class PlantNode(Node):
         if self.trace is not None:
             self.trace.state(stamp, mono_ns)
 
+    #: Real time: the most model time [s] one late tick integrates to catch up with the wall clock.
+    MAX_CATCH_UP_S = 1.0
+
     def tick(self):
-        if self.sim_time and self.outrunning_controllers():
-            return
-        self.rt.advance(self.now_s())
+        if self.sim_time:
+            if self.outrunning_controllers():
+                return
+            self.rt.advance(self.now_s())
+        else:
+            # Real time: the stamps are the wall clock, so the model must keep its pace; a late
+            # tick integrates the periods it missed with the commands held, as the sea would.
+            base_mono, base_k = self.rt_base
+            period = self.rt.period_ns * 1e-9
+            n, skipped = periods_due(time.monotonic() - base_mono, self.rt.k - base_k, period,
+                                     round(self.MAX_CATCH_UP_S / period))
+            if skipped:
+                self.rt_base = (base_mono + skipped * period, base_k)
+                self.skipped_s += skipped * period
+                self.get_logger().warning(
+                    f'real time: the process was stalled; {skipped * period:.2f} s of model time '
+                    f'skipped (at most {self.MAX_CATCH_UP_S:g} s is caught up)',
+                    throttle_duration_sec=5.0)
+            self.caught_up += n - 1
+            for _ in range(n):
+                self.rt.advance(self.now_s())
         self.publish_state()
 
     def outrunning_controllers(self):
@@ -374,6 +401,8 @@ class PlantNode(Node):
             'current_ned_mps': ','.join(f'{v:.4g}' for v in self.rt.plant.current_velocity),
             'noise': 'on' if self.rt.plant.noise is not None else 'off',
             'disturbance_changes': self.disturbance_changes,
+            **({} if self.sim_time or self.lockstep else
+               {'caught_up_periods': self.caught_up, 'skipped_s': f'{self.skipped_s:.3f}'}),
             **{f'{n}_s': f'{self.cfg[n]:g}' for n in self.TIMING_PARAMETERS},  # in effect
         }
         if lat['samples']:

@@ -204,6 +204,7 @@ def test_a_gap_reset_takes_the_applied_value_of_its_own_step_whatever_the_drain_
     assert rt.gaps == 1
     assert list(answered) == [s * MS for s in steps]     # every step answered, once, in order
     assert loop.resets[-1] == applied[steps[0] * MS]     # the first state after the gap's own
+    assert rt.last_reset == (steps[0] * MS, applied[steps[0] * MS])  # what the node logs
     assert [dt for _, dt in loop.updates[-4:]] == pytest.approx([0.01] * 4)
     assert not rt.pending
 
@@ -217,10 +218,12 @@ def test_a_held_reset_waits_one_backlog_at_most():
     assert rt.on_state(0, state(), 0.0) is None          # waits for the value of step 0
     rt.set_applied(42.0, 0)                              # ... which releases it
     assert rt.take_answers() == [(0, 1.0)] and loop.resets == [42.0]
+    assert rt.last_reset == (0, 42.0)                    # in control from the state at 0
     rt.check_timeout(5.0)                                # failsafe: the old values are stale
     stamps = [(10 + k) * MS for k in range(rt.MAX_HELD + 1)]
     assert all(rt.on_state(s, state(), 5.1) is None for s in stamps)
     assert [s for s, _ in rt.take_answers()] == stamps and loop.resets[-1] == NEUTRAL
+    assert rt.last_reset == (stamps[0], NEUTRAL)
     assert rt.on_state(30 * MS, state(), 5.11) == 1.0 and not rt.pending
 
 

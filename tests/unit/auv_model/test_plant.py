@@ -57,6 +57,37 @@ def test_saturation_is_reported():
     assert pl.actuators.saturation_counts[1] == 0
 
 
+def test_a_run_continues_from_a_logged_state_and_its_applied_actuators():
+    """``reset(initial, actuators)`` resumes a run from one logged step (odom + actuators/state)
+    exactly: the shaft is not spun up from rest and the fins are not slewed from neutral."""
+    def cmd(k):
+        return ActuatorCommand(0.1 * math.sin(k * 0.02), -0.05, N1500)
+    init = VehicleState.from_euler([0, 0, 5], [0, 0.05, 0], [1.5, 0, 0, 0, 0, 0])
+    pl = Plant(initial=init)
+    logged, rest = None, []
+    for k in range(400):
+        if k == 200:
+            a = pl.actuators
+            logged = (pl.truth, (a.stern_plane, a.rudder, a.propeller))
+        if k >= 200:
+            rest.append(pl.truth.as_vector())
+        pl.step(cmd(k))
+    resumed = Plant()
+    resumed.reset(logged[0], actuators=logged[1])
+    assert resumed.actuators.propeller == logged[1][2]
+    again = []
+    for k in range(200, 400):
+        again.append(resumed.truth.as_vector())
+        resumed.step(cmd(k))
+    np.testing.assert_allclose(again, rest, rtol=0, atol=1e-12)
+    cold = Plant()
+    cold.reset(logged[0])          # actuators neutral: the shaft starts from rest
+    cold.step(cmd(200))
+    assert cold.actuators.propeller < 0.1 * logged[1][2]
+    with pytest.raises(ValueError, match='actuators'):
+        Plant().reset(actuators=(0.0, float('nan'), 0.0))
+
+
 def test_reset_reproduces_noisy_run_with_current():
     cur = CurrentModel(mean=[0.2, 0.1, 0.0], sigma=0.05, time_constant=5.0)
     noise = SensorNoise(depth_std=0.02, attitude_std=0.005, rate_std=0.002, velocity_std=0.01,

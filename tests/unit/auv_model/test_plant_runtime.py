@@ -5,9 +5,10 @@ saturation, cmd_timeout to neutral, zero-order hold over a period, and the sim-t
 import math
 
 import pytest
+from hypothesis import given, strategies as st
 
 from auv_model.plant import Plant
-from auv_model.plant_runtime import PlantRuntime
+from auv_model.plant_runtime import PlantRuntime, periods_due
 
 MS = 1_000_000  # ns
 JOINTS = ('stern_plane', 'rudder', 'propeller')
@@ -96,3 +97,28 @@ def test_lagging_names_only_controllers_that_answered_and_fell_behind():
     assert rt.lagging(JOINTS, 200 * MS) == {'stern_plane'}
     assert rt.lagging(('propeller', 'rudder'), 200 * MS) == set()
     assert rt.lagging(JOINTS, 10 * MS) == set(JOINTS)
+
+
+@pytest.mark.parametrize('elapsed,done,expected', [
+    (0.010, 0, (1, 0)),      # on time
+    (0.0149, 0, (1, 0)),     # early or a little late: one period
+    (0.004, 0, (1, 0)),      # a tick is never empty
+    (0.370, 0, (37, 0)),     # late by 0.36 s (seen in CI under a busy core): catch up
+    (0.370, 30, (7, 0)),
+    (2.500, 0, (100, 150)),  # a stall beyond the bound: 1 s integrated, the rest skipped
+])
+def test_a_late_real_time_tick_integrates_the_periods_it_missed(elapsed, done, expected):
+    assert periods_due(elapsed, done, 0.01, 100) == expected
+
+
+@given(ticks=st.lists(st.floats(0.0, 0.5), min_size=1, max_size=60))
+def test_model_time_keeps_pace_with_the_wall_clock(ticks):
+    """Whatever the tick jitter (no stall beyond the bound here), the integrated model time is
+    never behind the wall clock by more than half a period, and every tick integrates."""
+    wall, done = 0.0, 0
+    for gap in ticks:
+        wall += gap
+        n, skipped = periods_due(wall, done, 0.01, 100)
+        assert skipped == 0 and n >= 1
+        done += n
+        assert done * 0.01 >= wall - 0.005 - 1e-12
