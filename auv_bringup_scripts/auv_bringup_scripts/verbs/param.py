@@ -25,6 +25,7 @@ for a double parameter is sent as 3.0, ``nan``/``inf`` as the float (so the node
 answers), a dumped file loads back even though it lists read-only parameters (unchanged
 read-only values are skipped, not refused).
 """
+import math
 import re
 import sys
 
@@ -312,6 +313,13 @@ def cmd_dump(node, args):
     return 0
 
 
+def _same(a, b):
+    """Equal parameter values, NaN equal to NaN (a dumped ``.nan`` loads back unchanged)."""
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    return a == b
+
+
 def cmd_load(node, args):
     import yaml
     try:
@@ -340,7 +348,7 @@ def cmd_load(node, args):
             continue
         value = coerce(value, descs[name].type)
         if descs[name].read_only:
-            if value == python_value(current[name]):
+            if _same(value, python_value(current[name])):
                 print(f'Set parameter {name} skipped: read-only, value unchanged')
             else:
                 print(f'Set parameter {name} failed: read-only (it is '
