@@ -40,9 +40,9 @@ not import the composition layer; scenarios (YAML, recording, Monte Carlo, tunin
 from dataclasses import dataclass
 import time
 
-import numpy as np
-
 from auv_msgs_py.loops import LOOP_JOINT, LOOPS
+
+import numpy as np
 
 __all__ = ['Trace', 'run_python', 'run_compiled', 'run_loops', 'run_outage',
            'schedule_arrays']

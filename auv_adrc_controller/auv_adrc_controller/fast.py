@@ -45,11 +45,11 @@ from __future__ import annotations
 
 import math
 
-import numba
-import numpy as np
-
 from auv_model.fast import actuator_update_fast, rk4_step_fast
 from auv_msgs_py.loops import LOOPS
+
+import numba
+import numpy as np
 
 from .adrc import Adrc, adrc_control
 from .eso import (eso_reset, linear_eso_step, LinearESO, M_N as ESO_M_N, nonlinear_eso_step,

@@ -103,8 +103,8 @@ from auv_msgs_py.loops import LOOPS as LOOP_ORDER
 
 from .adrc import DEBUG_LABELS, Adrc
 from .eso import ESO_KINDS, LinearESO, NonlinearESO, RateAidedESO
-from .laws import LinearLaw, Nlsef
 from .jit import kernel
+from .laws import LinearLaw, Nlsef
 from .pid import DepthCascadePid, Pid, heading_pid_gains, speed_pi_gains, ssa_kernel
 from .td import FhanTD, ImprovedTD, LinearTD
 

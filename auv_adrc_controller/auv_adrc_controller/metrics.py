@@ -36,9 +36,9 @@ numbers with the same meaning. Conventions:
 """
 import math
 
-import numpy as np
-
 from auv_msgs_py import frames
+
+import numpy as np
 
 __all__ = ['clean_series', 'hold', 'wrap_angle', 'iae', 'itae', 'ise', 'step_metrics', 'steps',
            'per_step_metrics', 'tracking_metrics', 'total_variation', 'saturated_pct', 'saturated_time',

@@ -46,10 +46,10 @@ from __future__ import annotations
 import math
 from typing import Optional, Tuple
 
-import numpy as np
-
 from auv_model.params import Remus100Params
 from auv_msgs_py.frames import wrap_angle
+
+import numpy as np
 
 from .checks import check_dt, nonneg as _nonneg, positive as _pos
 from .jit import kernel

@@ -23,12 +23,11 @@ thousands of runs.
 import math
 import time
 
-import numpy as np
-
 from auv_adrc_controller import engine
 from auv_adrc_controller.fast import compile_loop, LOOP_ORDER, NotSupported, NPL
-
 from auv_bringup_scripts import sim
+
+import numpy as np
 
 __all__ = ['simulate', 'simulate_many', 'compile_scenario', 'NotSupported', 'supported']
 

@@ -51,9 +51,9 @@ from collections import deque
 from dataclasses import dataclass
 import math
 
-import numpy as np
-
 from auv_msgs_py import frames, topics
+
+import numpy as np
 
 __all__ = ['DEFAULT_HOST', 'DEFAULT_PORT', 'SCENE_TOPIC', 'TRANSFORMS_TOPIC', 'ENU_FRAME',
            'NED_IN_ENU', 'Part', 'HullGeometry', 'Track', 'vehicle_parts', 'body_frame_id',

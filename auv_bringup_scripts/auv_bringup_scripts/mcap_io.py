@@ -34,15 +34,15 @@ import sys
 import time
 from typing import Dict, Iterator, List, Optional
 
-import numpy as np
-from mcap.exceptions import McapError
+from auv_msgs_py import qos as qos_mod
+
 from mcap.data_stream import ReadDataStream
+from mcap.exceptions import McapError
 from mcap.records import (Channel, Chunk, Footer, Header, Message, MessageIndex, Schema,
                           Statistics)
 from mcap.stream_reader import get_chunk_data_stream, StreamReader
 from mcap.writer import CompressionType, IndexType, Writer
-
-from auv_msgs_py import qos as qos_mod
+import numpy as np
 
 __all__ = ['BagError', 'BagWriteError', 'BagReadError', 'BagWriter', 'BagReader', 'BagSummary',
            'TopicSummary', 'BagMessage', 'MessageArrays', 'iter_messages', 'message_definition',

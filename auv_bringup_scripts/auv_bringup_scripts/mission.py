@@ -46,11 +46,10 @@ measured values and returns the setpoints to publish now; the node only feeds it
 from dataclasses import dataclass, field
 import math
 
-from auv_msgs_py.validate import validate_setpoint, ValidationError
-from auv_msgs_py.yaml_numbers import FileReadError, read_text
-
 from auv_bringup_scripts.argtypes import did_you_mean
 from auv_bringup_scripts.processes import Checker, load_yaml_with_lines, SystemFileError
+from auv_msgs_py.validate import validate_setpoint, ValidationError
+from auv_msgs_py.yaml_numbers import FileReadError, read_text
 
 __all__ = ['MissionError', 'Step', 'Mission', 'load_mission', 'parse_mission', 'MissionRunner',
            'DEFAULT_TOL', 'measured_value', 'setpoint_error', 'show_value', 'show_plant',

@@ -69,12 +69,11 @@ import os
 import re
 import sys
 
-import yaml
-
-from auv_msgs_py.yaml_numbers import FileReadError, read_text, SafeLoader
-
 from auv_bringup_scripts import paths
 from auv_bringup_scripts.argtypes import did_you_mean
+from auv_msgs_py.yaml_numbers import FileReadError, read_text, SafeLoader
+
+import yaml
 
 __all__ = ['ProcessSpec', 'SystemFileError', 'load_yaml_with_lines', 'load_system', 'build_specs',
            'default_system_file', 'format_param', 'DEFAULTS']

@@ -35,9 +35,9 @@ import signal
 import sys
 from typing import List, Optional, Sequence
 
+from auv_bringup_scripts.argtypes import positive_float
 from auv_msgs_py import qos as qos_mod
 from auv_msgs_py import topics as topics_mod
-from auv_bringup_scripts.argtypes import positive_float
 
 __all__ = ['RecorderConfig', 'select_topics', 'match_qos', 'resolve_topic', 'run_from_args',
            'add_record_arguments', 'config_from_args', 'DEFAULT_EXCLUDED']

@@ -29,13 +29,13 @@ import math
 import re
 from typing import Dict, Optional
 
-import numpy as np
-
 from auv_adrc_controller import metrics as M
 from auv_bringup_scripts import cdr
 from auv_bringup_scripts.mcap_io import BagError, BagReader
 from auv_msgs_py import frames, topics
 from auv_msgs_py.loops import REGISTRY
+
+import numpy as np
 
 __all__ = ['RunData', 'ReportError', 'load_run', 'compute_metrics', 'format_metrics',
            'step_metrics', 'format_step_metrics', 'write_step_csv',

@@ -27,11 +27,11 @@ With ``record`` the run is written as MCAP with the topics, types and QoS of the
 from dataclasses import dataclass, field
 import math
 
-import numpy as np
-
 from auv_msgs_py import frames, topics, yaml_numbers
 from auv_msgs_py import loops as loops_registry
 from auv_msgs_py.frames import JOINT_PROPELLER, JOINT_RUDDER, JOINT_STERN_PLANE
+
+import numpy as np
 
 __all__ = ['Scenario', 'SimResult', 'ScenarioError', 'BackendError', 'load_scenario',
            'scenario_from_dict', 'run', 'compare', 'SCENARIO_KEYS', 'BACKENDS']

@@ -68,10 +68,10 @@ import os
 import sys
 import time
 
-import numpy as np
-
 from auv_adrc_controller.runtime import (  # noqa: F401 (re-exported for the CLI and tests)
     default_tuned_path, FAMILIES, load_tuned, tuned_overrides)
+
+import numpy as np
 
 __all__ = ['FAMILIES', 'SEARCH_SPACE', 'TUNING_SCENARIOS', 'WEIGHTS', 'DEFAULT_BUDGET',
            'DEFAULT_BACKEND', 'cost', 'environment_of', 'tuning_scenario', 'tune_loop', 'tune_all',

@@ -27,9 +27,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from auv_model.state import ActuatorState
+
+import numpy as np
 
 __all__ = ['actuator_update', 'ActuatorTracker']
 

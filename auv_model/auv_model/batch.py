@@ -21,11 +21,11 @@ single-vehicle runs to rounding (1e-12, tested; fast-math re-association may dif
 """
 from __future__ import annotations
 
-import numba
-import numpy as np
-
 from auv_model.fast import (_alphas, _rk4_into, _servo, N_PARAMS, P_FINMAX, P_FINRATE, P_NMAX,
                             pack_params)
+
+import numba
+import numpy as np
 
 __all__ = ['pack_batch', 'batch_step', 'batch_simulate', 'BatchPlant']
 

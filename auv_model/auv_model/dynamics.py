@@ -53,13 +53,12 @@ References
 from __future__ import annotations
 
 from dataclasses import dataclass
-
-import numpy as np
-
 import functools
 
 from auv_model.kinematics import cross, quaternion_rate_matrix, quaternion_rotation, smtrx
 from auv_model.state import N_ACT, N_STATE, NU, NU1, POS, QUAT
+
+import numpy as np
 
 __all__ = [
     'ModelTerms', 'ALL_TERMS', 'rigid_body_mass_matrix', 'added_mass_matrix', 'mass_matrix',

@@ -37,10 +37,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import math
 
-import numpy as np
-
-from auv_msgs_py.frames import euler_to_quaternion, quaternion_to_euler
 from auv_model.state import VehicleState
+from auv_msgs_py.frames import euler_to_quaternion, quaternion_to_euler
+
+import numpy as np
 
 __all__ = ['CurrentModel', 'SensorNoise', 'random_streams', 'draw_run', 'MEAS_CHANNELS']
 

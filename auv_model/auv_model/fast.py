@@ -30,10 +30,10 @@ from __future__ import annotations
 
 import math
 
+from auv_model.dynamics import mass_matrix
+
 import numba
 import numpy as np
-
-from auv_model.dynamics import mass_matrix
 
 __all__ = [
     'pack_params', 'N_PARAMS', 'derivatives_fast', 'rk4_step_fast', 'actuator_update_fast',

@@ -26,9 +26,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from auv_model.state import QUAT
+
+import numpy as np
 
 __all__ = ['euler_step', 'rk4_step', 'step_vehicle']
 

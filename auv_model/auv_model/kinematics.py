@@ -28,9 +28,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from auv_msgs_py.frames import euler_to_quaternion, quaternion_to_euler, wrap_angle
+
+import numpy as np
 
 __all__ = [
     'smtrx', 'cross', 'rotation_matrix', 'euler_rate_matrix', 'quaternion_rotation',

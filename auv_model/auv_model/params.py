@@ -65,9 +65,9 @@ from dataclasses import dataclass, fields
 import math
 import numbers
 
-import numpy as np
-
 from auv_msgs_py import frames
+
+import numpy as np
 
 __all__ = ['Remus100Params', 'HYDRODYNAMIC_FIELDS', 'rpm_to_rad_s']
 

@@ -29,13 +29,13 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from auv_model.actuators import ActuatorTracker
 from auv_model.environment import CurrentModel, random_streams, SensorNoise
 from auv_model.fast import pack_params, plant_step_fast
 from auv_model.params import Remus100Params
 from auv_model.state import ActuatorCommand, ActuatorState, VehicleState
+
+import numpy as np
 
 __all__ = ['Plant']
 

@@ -30,9 +30,8 @@ speed 0 rad/s -- so a dead controller leaves a buoyant vehicle that surfaces, th
 from dataclasses import dataclass, field
 import math
 
-from auv_msgs_py.frames import ALL_JOINTS, JOINT_PROPELLER, JOINT_RUDDER, JOINT_STERN_PLANE
-
 from auv_model.state import ActuatorCommand
+from auv_msgs_py.frames import ALL_JOINTS, JOINT_PROPELLER, JOINT_RUDDER, JOINT_STERN_PLANE
 
 __all__ = ['PlantRuntime', 'CommandReport', 'periods_due']
 

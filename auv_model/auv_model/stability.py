@@ -53,13 +53,13 @@ References
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 import math
 import sys
-from dataclasses import dataclass
-
-import numpy as np
 
 from auv_model.subsystems import _euler_model, EULER_STATES, OPERATING_DEPTH, trim_level
+
+import numpy as np
 
 __all__ = ['Mode', 'trim_jacobian', 'modes', 'turn_response', 'pulse_response', 'SPEEDS',
            'PUBLISHED', 'render_markdown', 'main']

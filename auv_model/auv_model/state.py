@@ -31,9 +31,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import math
 
-import numpy as np
-
 from auv_msgs_py.frames import euler_to_quaternion, quaternion_to_euler
+
+import numpy as np
 
 __all__ = [
     'N_STATE', 'POS', 'QUAT', 'NU', 'NU1', 'NU2', 'I_X', 'I_Y', 'I_Z', 'I_QW', 'I_QX', 'I_QY',

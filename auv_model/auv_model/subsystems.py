@@ -40,13 +40,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
-import numpy as np
-
-from auv_msgs_py import frames
-
 from auv_model.dynamics import (added_mass_matrix, coriolis_added_mass, coriolis_rigid_body,
                                 derivatives, mass_matrix)
 from auv_model.kinematics import cross, euler_rate_matrix, euler_to_quaternion
+from auv_msgs_py import frames
+
+import numpy as np
 
 __all__ = ['LinearSubsystem', 'Decoupled', 'decouple', 'linearize', 'trim', 'trim_level',
            'TrimPoint', 'shaft_speed_for', 'numerical_jacobian', 'EULER_STATES', 'INPUTS']

@@ -30,6 +30,10 @@ raise :class:`auv_msgs_py.validate.ValidationError`, naming the field, the value
 from dataclasses import dataclass
 import math
 
+from auv_msgs_py import frames
+from auv_msgs_py.frames import BODY_FRAME, JOINT_PROPELLER, WORLD_FRAME
+from auv_msgs_py.validate import check_finite, check_range, validate_setpoint, ValidationError
+
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
@@ -37,10 +41,6 @@ import numpy as np
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
-
-from auv_msgs_py import frames
-from auv_msgs_py.frames import BODY_FRAME, JOINT_PROPELLER, WORLD_FRAME
-from auv_msgs_py.validate import check_finite, check_range, validate_setpoint, ValidationError
 
 __all__ = [
     'ns_to_stamp', 'stamp_to_ns', 'OdometryState', 'build_odometry', 'parse_odometry',

@@ -36,23 +36,22 @@ old value stays; an accepted change swaps the loop in bumplessly (reset to the m
 import math
 import time
 
-from rclpy.clock import Clock, ClockType
-from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.node import Node
-from diagnostic_msgs.msg import DiagnosticArray
-from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import SetParametersResult
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64, Float64MultiArray
-
-from auv_msgs_py import convert, qos, topics
-from auv_msgs_py.nodes import shell
-from auv_msgs_py.frames import resolve_frames
-from auv_msgs_py.validate import SETPOINT_LIMITS, ValidationError
-
 from auv_adrc_controller.runtime import (build_loop, COMMON_PARAMETERS, LOOP_JOINT,  # noqa: F401
                                          loop_parameters, LoopRuntime)
 from auv_adrc_controller.setpoint_inbox import SetpointInbox
+from auv_msgs_py import convert, qos, topics
+from auv_msgs_py.frames import resolve_frames
+from auv_msgs_py.nodes import shell
+from auv_msgs_py.validate import SETPOINT_LIMITS, ValidationError
+
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, Float64MultiArray
 
 
 #: ``setpoint``: the loop's setpoint from the start (SI, as on ``setpoint/<loop>``); NaN = none.

@@ -20,12 +20,12 @@ supervisor itself stays free of rclpy.
 import importlib
 import time
 
+from auv_bringup_scripts.orchestrate import _contract_type, _field_matches
+
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
-
-from auv_bringup_scripts.orchestrate import _contract_type, _field_matches
 
 __all__ = ['BringupMonitor']
 

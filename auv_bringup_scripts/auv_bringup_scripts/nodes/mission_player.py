@@ -36,20 +36,19 @@ first odom arrives, so a mission does not run ahead of a plant that is still sta
 import argparse
 import sys
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
-from rclpy.utilities import remove_ros_args
-
-from auv_msgs_py import qos, topics
-from auv_msgs_py.nodes import shell
-from auv_msgs_py.convert import parse_odometry
-from auv_msgs_py.validate import ValidationError
-
 from auv_bringup_scripts.argtypes import positive_float
 from auv_bringup_scripts.mission import load_mission, measured_value, MissionError, \
     MissionRunner, show_plant, show_value
 from auv_bringup_scripts.setpoint_link import SetpointLinks
+from auv_msgs_py import qos, topics
+from auv_msgs_py.convert import parse_odometry
+from auv_msgs_py.nodes import shell
+from auv_msgs_py.validate import ValidationError
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.utilities import remove_ros_args
 
 #: Default seconds for a controller to confirm a mission setpoint (from the publish, or from the
 #: controller's appearance on the graph if it starts later than the mission).

@@ -29,13 +29,13 @@ import sys
 import time
 from typing import Dict
 
+from auv_bringup_scripts import recorder
+from auv_bringup_scripts.argtypes import node_main
+from auv_bringup_scripts.recorder import match_qos, offered_specs, select_topics, SUB_DEPTH
+from auv_msgs_py.nodes import shell
+
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-from auv_msgs_py.nodes import shell
-from auv_bringup_scripts.argtypes import node_main
-from auv_bringup_scripts import recorder
-from auv_bringup_scripts.recorder import match_qos, offered_specs, select_topics, SUB_DEPTH
 
 __all__ = ['RecorderNode', 'run', 'main']
 

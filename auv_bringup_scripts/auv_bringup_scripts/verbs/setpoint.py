@@ -31,12 +31,11 @@ import math
 import sys
 import time
 
+from auv_bringup_scripts.argtypes import nonnegative_float, positive_float
+from auv_bringup_scripts.mission import DEFAULT_TOL, measured_value, setpoint_error
 from auv_msgs_py import qos, topics
 from auv_msgs_py.nodes import shell
 from auv_msgs_py.validate import SETPOINT_UNITS, validate_setpoint, ValidationError
-
-from auv_bringup_scripts.mission import DEFAULT_TOL, measured_value, setpoint_error
-from auv_bringup_scripts.argtypes import nonnegative_float, positive_float
 
 DESCRIPTION = ('Publish a depth, speed or heading setpoint (like ros2 topic pub, validated) and '
                'wait until the controller confirms it.')

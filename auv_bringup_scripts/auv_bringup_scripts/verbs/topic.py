@@ -27,10 +27,10 @@
   contract's QoS (:func:`auv_msgs_py.qos.qos_for_topic`) and must carry the contract's type;
   others ros2cli's ``default`` profile (reliable, volatile, keep last 10).
 """
+from collections import deque
 import math
 import sys
 import time
-from collections import deque
 
 from auv_bringup_scripts.argtypes import nonnegative_float, positive_float, positive_int
 from auv_bringup_scripts.introspect import CliError, CliNode, in_namespace, run_verb, \

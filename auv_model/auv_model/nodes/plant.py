@@ -57,19 +57,6 @@ import os
 import sys
 import time
 
-from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
-from diagnostic_msgs.msg import DiagnosticArray
-from nav_msgs.msg import Odometry
-from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import JointState
-
-from auv_msgs_py import convert, qos, topics
-from auv_msgs_py.frames import JOINT_PROPELLER, JOINT_RUDDER, JOINT_STERN_PLANE, resolve_frames
-from auv_msgs_py.loops import JOINT_NODE
-from auv_msgs_py.nodes import shell
-from auv_msgs_py.validate import ValidationError
-
 from auv_model.parameters import check_plant_values, describe_disturbance, \
     disturbance_change, disturbance_models, DISTURBANCE_PARAMETERS, PLANT_PARAMETERS as PARAMETERS
 from auv_model.params import Remus100Params
@@ -77,6 +64,18 @@ from auv_model.plant import Plant
 from auv_model.plant_runtime import PlantRuntime, periods_due
 from auv_model.plant_trace import latency_summary_ms, trace_path, TraceWriter
 from auv_model.state import ActuatorCommand, VehicleState
+from auv_msgs_py import convert, qos, topics
+from auv_msgs_py.frames import JOINT_PROPELLER, JOINT_RUDDER, JOINT_STERN_PLANE, resolve_frames
+from auv_msgs_py.loops import JOINT_NODE
+from auv_msgs_py.nodes import shell
+from auv_msgs_py.validate import ValidationError
+
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
 
 #: Which controller owns which joint (for messages that name the missing controller).
 JOINT_OWNER = JOINT_NODE
