@@ -135,7 +135,7 @@ def run_python(prt, runtimes, schedule, n, on_sample=None, progress=None, change
 
 
 def run_loops(loops, initial, duration, setpoints, period=0.01, dt=0.005, params=None,
-               held=None, seed=0):
+              held=None, seed=0):
     """Loop studies and tests: the readable ``loops`` (loop -> built loop object) on a noise-free
     plant from the ``VehicleState`` ``initial``, with ``setpoints`` (loop -> value) from t = 0,
     through :func:`run_python`; returns the :class:`Trace`.

@@ -16,8 +16,9 @@
 The arithmetic of every block is written once, as numba-compiled step functions on explicit
 state next to its readable class (:func:`.td.td_step`, :func:`.eso.linear_eso_step`,
 :func:`.eso.rate_aided_eso_step`, :func:`.eso.nonlinear_eso_step`, :func:`.laws.law_u0`,
-:func:`.adrc.adrc_control`, :func:`.pid.pid_step`); the classes call them from Python, this module calls them from its
-closed loop on packed vectors. This module holds only the packing and the loop plumbing:
+:func:`.adrc.adrc_control`, :func:`.pid.pid_step`); the classes call them from Python, this
+module calls them from its closed loop on packed vectors. This module holds only the packing and
+the loop plumbing:
 
 * :func:`compile_loop` reads the numbers out of a *built* readable loop object (TD gains, the ESO's
   exact ZOH matrices from :meth:`LinearESO.matrices` or the nonlinear ESO's gains, exponents and
@@ -58,7 +59,7 @@ from .laws import LinearLaw, Nlsef
 from .loops import depth_rate, nearest_angle, unwrap_step
 from .pid import (DepthCascadePid, P_NP, Pid, pid_reset, pid_step, Q_I,  # noqa: F401 (Q_I: tests)
                   ref_filter_step, ssa_kernel)
-from .td import FhanTD, ImprovedTD, LinearTD, td_step, TD_FHAN, TD_IMPROVED, TD_LINEAR, TD_NONE
+from .td import FhanTD, ImprovedTD, LinearTD, TD_FHAN, TD_IMPROVED, TD_LINEAR, TD_NONE, td_step
 
 __all__ = ['NotSupported', 'compile_loop', 'run_closed_loop', 'LOOP_ORDER', 'NPL', 'NSL']
 

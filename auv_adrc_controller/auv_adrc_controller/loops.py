@@ -11,7 +11,7 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Loop designs for the REMUS 100: speed, depth and heading, ADRC or PID, built by :func:`make_loop`.
+"""REMUS 100 loop designs: speed, depth and heading, ADRC or PID, built by :func:`make_loop`.
 
 Every loop has the same shell::
 
@@ -101,11 +101,11 @@ from typing import Any, Dict, Optional, Tuple
 
 from auv_msgs_py.loops import LOOPS as LOOP_ORDER
 
-from .adrc import DEBUG_LABELS, Adrc
+from .adrc import Adrc, DEBUG_LABELS
 from .eso import ESO_KINDS, LinearESO, NonlinearESO, RateAidedESO
 from .jit import kernel
 from .laws import LinearLaw, Nlsef
-from .pid import DepthCascadePid, Pid, heading_pid_gains, speed_pi_gains, ssa_kernel
+from .pid import DepthCascadePid, heading_pid_gains, Pid, speed_pi_gains, ssa_kernel
 from .td import FhanTD, ImprovedTD, LinearTD
 
 __all__ = ['SpeedLoop', 'DepthLoop', 'HeadingLoop', 'make_loop', 'default_design',
@@ -155,9 +155,9 @@ def default_design(kind: str, u0: float = 1.5, params=None) -> Dict[str, Any]:
     if kind == 'speed':
         a = float(d.speed.A[0, 0])              # surge pole [1/s], < 0
         wc = max(2.0 * abs(a), 0.2)             # closed loop ~2x faster than the open-loop pole
-        return dict(b0=d.b0_speed_shaft, omega_c=wc, omega_o=5.0 * wc, td_r=0.05, td_omega=wc,
-                    td_h0=1.0 / wc, u_min=0.0, u_max=p.shaft_speed_max, rate_limit=None,
-                    pid_omega=wc, a=a, u_trim=d.shaft_speed0)
+        return {'b0': d.b0_speed_shaft, 'omega_c': wc, 'omega_o': 5.0 * wc, 'td_r': 0.05,
+                'td_omega': wc, 'td_h0': 1.0 / wc, 'u_min': 0.0, 'u_max': p.shaft_speed_max,
+                'rate_limit': None, 'pid_omega': wc, 'a': a, 'u_trim': d.shaft_speed0}
     if kind == 'depth':
         A = d.diving.A
         i_q, i_th = d.diving.states.index('q'), d.diving.states.index('theta')
@@ -165,20 +165,20 @@ def default_design(kind: str, u0: float = 1.5, params=None) -> Dict[str, Any]:
         sigma_u = _unstable_rate(A, ('w', 'q', 'theta'), d.diving.states)
         wc_in = max(1.5 * max(w_pitch, 0.5), 2.0 * sigma_u)   # inner pitch loop
         wc_out = wc_in / 5.0                             # outer 5x slower (Prestero's rule)
-        return dict(structure='cascade', b0_pitch=d.b0_pitch, b0_depth=-u0,
-                    b0_depth3=d.b0_depth3, omega_c=wc_out, omega_o=5.0 * wc_out,
-                    omega_c_pitch=wc_in, omega_o_pitch=5.0 * wc_in,
-                    td_r=0.04, td_omega=wc_out, td_h0=1.0 / wc_out,
-                    theta_max=math.radians(10.0), u_max=p.fin_max, rate_limit=p.fin_rate_max,
-                    pid=dict(kpz=0.1 * 1.5 / u0 * 4.0, tz=50.0, kp_theta=5.0, kd_theta=2.0,
-                             ki_theta=0.3, w_dz=wc_out))
+        return {'structure': 'cascade', 'b0_pitch': d.b0_pitch, 'b0_depth': -u0,
+                'b0_depth3': d.b0_depth3, 'omega_c': wc_out, 'omega_o': 5.0 * wc_out,
+                'omega_c_pitch': wc_in, 'omega_o_pitch': 5.0 * wc_in, 'td_r': 0.04,
+                'td_omega': wc_out, 'td_h0': 1.0 / wc_out, 'theta_max': math.radians(10.0),
+                'u_max': p.fin_max, 'rate_limit': p.fin_rate_max,
+                'pid': {'kpz': 0.1 * 1.5 / u0 * 4.0, 'tz': 50.0, 'kp_theta': 5.0, 'kd_theta': 2.0,
+                        'ki_theta': 0.3, 'w_dz': wc_out}}
     if kind == 'heading':
         m = 1.0 / abs(d.b0_yaw)
         dmp = m / _nomoto_t(d.steering)      # < 0: the vehicle is course-unstable
         wc = 1.0
-        return dict(b0=d.b0_yaw, omega_c=wc, omega_o=5.0 * wc, td_r=0.1, td_omega=wc,
-                    td_h0=1.0 / wc, u_max=p.fin_max, rate_limit=p.fin_rate_max,
-                    pid_m=m, pid_d=dmp, pid_omega=wc)
+        return {'b0': d.b0_yaw, 'omega_c': wc, 'omega_o': 5.0 * wc, 'td_r': 0.1, 'td_omega': wc,
+                'td_h0': 1.0 / wc, 'u_max': p.fin_max, 'rate_limit': p.fin_rate_max, 'pid_m': m,
+                'pid_d': dmp, 'pid_omega': wc}
     raise ValueError(f"kind must be 'speed', 'depth' or 'heading', got {kind!r}")
 
 
@@ -439,7 +439,8 @@ def make_loop(kind: str, controller: str = 'adrc', td: str = 'improved', eso: st
     design = default_design(kind, u0, params)
     unknown = sorted(set(overrides) - set(design))
     if unknown:
-        raise ValueError(f'unknown override(s) {unknown} for {kind} loop; allowed: {sorted(design)}')
+        raise ValueError(f'unknown override(s) {unknown} for {kind} loop; '
+                         f'allowed: {sorted(design)}')
     for k, v in overrides.items():
         if isinstance(v, (int, float)) and not isinstance(v, bool) and not math.isfinite(v):
             raise ValueError(f'override {k} must be finite, got {v!r}')
@@ -473,16 +474,16 @@ def step_metrics(rows, z_ref=10.0, band=0.1) -> Dict[str, float]:
     from . import metrics as M
     t, z, th, fin = rows.T
     m = M.step_metrics(t, z, np.full_like(z, z_ref), band_pct=0.0, band_abs=band)
-    return dict(overshoot_pct=m['overshoot_pct'], settling_s=m['settling_s'], iae=m['iae'],
-                fin_tv_rad=M.total_variation(fin), final_error=m['final_error'],
-                theta_min=float(th.min()))
+    return {'overshoot_pct': m['overshoot_pct'], 'settling_s': m['settling_s'], 'iae': m['iae'],
+            'fin_tv_rad': M.total_variation(fin), 'final_error': m['final_error'],
+            'theta_min': float(th.min())}
 
 
 def compare_depth_structures(t_end: float = 100.0, params=None) -> Dict[str, Dict[str, float]]:
     """10 m depth step for the ADRC cascade, the single third-order ADRC and the PID cascade."""
     res = {}
-    for name, kw in (('cascade', {}), ('single', dict(structure='single', omega_c=0.2,
-                                                      omega_o=1.0)), ('pid', {})):
+    for name, kw in (('cascade', {}), ('single', {'structure': 'single', 'omega_c': 0.2,
+                                                  'omega_o': 1.0}), ('pid', {})):
         ctrl = 'pid' if name == 'pid' else 'adrc'
         loop = make_loop('depth', controller=ctrl, params=params, **kw)
         res[name] = step_metrics(_simulate(loop, t_end, params=params))

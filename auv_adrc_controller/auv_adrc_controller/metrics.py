@@ -17,8 +17,8 @@ The one metrics module: ``auv report``, ``auv sim`` (both backends), the tuner, 
 of :mod:`auv_adrc_controller.loops` and the benchmarks use it, so every consumer computes the same
 numbers with the same meaning. Conventions:
 
-* ``t`` in seconds (strictly increasing after :func:`clean_series`), ``y`` the response, ``ref`` the
-  reference sampled at the same instants (zero-order hold of the setpoint topic, see
+* ``t`` in seconds (strictly increasing after :func:`clean_series`), ``y`` the response, ``ref``
+  the reference sampled at the same instants (zero-order hold of the setpoint topic, see
   :func:`hold`). Integrals use the trapezoidal rule.
 * A *step* is a change of ``ref``; :func:`step_metrics` evaluates the response to one step, from
   ``t_step`` to the end of the window (the caller cuts the window at the next step, see
@@ -41,8 +41,8 @@ from auv_msgs_py import frames
 import numpy as np
 
 __all__ = ['clean_series', 'hold', 'wrap_angle', 'iae', 'itae', 'ise', 'step_metrics', 'steps',
-           'per_step_metrics', 'tracking_metrics', 'total_variation', 'saturated_pct', 'saturated_time',
-           'rate_rms', 'actuator_metrics']
+           'per_step_metrics', 'tracking_metrics', 'total_variation', 'saturated_pct',
+           'saturated_time', 'rate_rms', 'actuator_metrics']
 
 
 def clean_series(t, *ys):
@@ -119,8 +119,8 @@ def step_metrics(t, y, ref, t_step=None, y0=None, band_pct=2.0, band_abs=0.0, an
     t, y, ref = clean_series(t, y, ref)
     nan = float('nan')
     if t.size == 0:
-        return dict(iae=nan, itae=nan, ise=nan, overshoot_pct=nan, settling_s=nan, rise_s=nan,
-                    final_error=nan, step=nan, t_step=nan, duration_s=0.0)
+        return {'iae': nan, 'itae': nan, 'ise': nan, 'overshoot_pct': nan, 'settling_s': nan,
+                'rise_s': nan, 'final_error': nan, 'step': nan, 't_step': nan, 'duration_s': 0.0}
     t_step = float(t[0]) if t_step is None else float(t_step)
     m = t >= t_step
     t, y, ref = t[m], y[m], ref[m]
@@ -135,9 +135,9 @@ def step_metrics(t, y, ref, t_step=None, y0=None, band_pct=2.0, band_abs=0.0, an
     step = r_final - y_start
     if angle:
         step = float(wrap_angle(step))
-    out = dict(iae=iae(t, e), itae=itae(t, e, t_step), ise=ise(t, e),
-               final_error=float(e[-1]), step=float(step), t_step=t_step,
-               duration_s=float(t[-1] - t_step))
+    out = {'iae': iae(t, e), 'itae': itae(t, e, t_step), 'ise': ise(t, e),
+           'final_error': float(e[-1]), 'step': float(step), 't_step': t_step,
+           'duration_s': float(t[-1] - t_step)}
     mag = abs(step)
     if mag < 1e-12:
         out.update(overshoot_pct=0.0, settling_s=0.0, rise_s=0.0)
@@ -204,18 +204,17 @@ def tracking_metrics(t, y, ref, band_pct=2.0, band_abs=0.0, angle=False):
     ok = np.isfinite(ref) & np.isfinite(y) & np.isfinite(t)
     t, y, ref = t[ok], y[ok], ref[ok]
     e = wrap_angle(ref - y) if angle else ref - y
-    out = dict(iae=iae(t, e), ise=ise(t, e), itae=itae(t, e),
-               rms_error=float(np.sqrt(np.mean(e * e))) if e.size else float('nan'),
-               max_abs_error=float(np.max(np.abs(e))) if e.size else float('nan'),
-               n_steps=0)
+    out = {'iae': iae(t, e), 'ise': ise(t, e), 'itae': itae(t, e),
+           'rms_error': float(np.sqrt(np.mean(e * e))) if e.size else float('nan'),
+           'max_abs_error': float(np.max(np.abs(e))) if e.size else float('nan'), 'n_steps': 0}
     out['n_steps'] = len(steps(t, ref))
     best = None
     for m in per_step_metrics(t, y, ref, band_pct=band_pct, band_abs=band_abs, angle=angle):
         if best is None or abs(m['step']) > abs(best['step']):
             best = m
     if best is None:
-        best = dict(overshoot_pct=float('nan'), settling_s=float('nan'), rise_s=float('nan'),
-                    step=float('nan'), t_step=float('nan'))
+        best = {'overshoot_pct': float('nan'), 'settling_s': float('nan'), 'rise_s': float('nan'),
+                'step': float('nan'), 't_step': float('nan')}
     out.update(overshoot_pct=best['overshoot_pct'], settling_s=best['settling_s'],
                rise_s=best['rise_s'], step=best['step'], t_step=best['t_step'])
     return out
@@ -261,9 +260,9 @@ def actuator_metrics(t, applied, limit, command=None):
     symmetric limit (``Remus100Params.joint_limit``); ``command``: the controller's commands (any
     sampling), for ``cmd_saturated_pct``.
     """
-    out = dict(total_variation=total_variation(applied), rate_rms=rate_rms(t, applied),
-               saturated_pct=saturated_pct(applied, limit),
-               saturated_s=saturated_time(t, applied, limit), limit=float(limit))
+    out = {'total_variation': total_variation(applied), 'rate_rms': rate_rms(t, applied),
+           'saturated_pct': saturated_pct(applied, limit),
+           'saturated_s': saturated_time(t, applied, limit), 'limit': float(limit)}
     if command is not None:
         out['cmd_saturated_pct'] = saturated_pct(command, limit)
     return out

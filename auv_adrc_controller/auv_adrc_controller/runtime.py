@@ -216,7 +216,8 @@ class LoopRuntime:
             self.last_stamp_ns = None
         if self.last_stamp_ns is not None and stamp_ns <= self.last_stamp_ns:
             return self.command
-        dt = self.nominal_dt if self.last_stamp_ns is None else (stamp_ns - self.last_stamp_ns) * 1e-9
+        dt = (self.nominal_dt if self.last_stamp_ns is None
+              else (stamp_ns - self.last_stamp_ns) * 1e-9)
         self.last_stamp_ns = stamp_ns
         if self.pending:
             self.pending.append((stamp_ns, state, dt))
@@ -299,7 +300,7 @@ COMMON_PARAMETERS = [
      False),
     ('max_depth', _SETPOINT_LIMITS['depth'][1], 'deepest accepted depth setpoint [m]', 0.0,
      _SETPOINT_LIMITS['depth'][1], False),
-    ('max_speed', 0.0, 'fastest accepted speed setpoint [m/s]; 0 = the vehicle\'s top speed, the '
+    ('max_speed', 0.0, "fastest accepted speed setpoint [m/s]; 0 = the vehicle's top speed, the "
      'steady speed at the shaft-speed limit (1.57 m/s for the default REMUS 100)', 0.0,
      _SETPOINT_LIMITS['speed'][1], False),
     *FRAME_PARAMETERS,  # the frames odom must carry (odom from another navigation source)
@@ -315,11 +316,12 @@ def loop_parameters(kind, u0=1.5):
     parameter file writes as nested mappings.
     """
     from auv_adrc_controller.loops import default_design
-    specs = [(name, default, desc, None, None, False) for name, (default, desc) in _VARIANTS.items()]
+    specs = [(name, default, desc, None, None, False)
+             for name, (default, desc) in _VARIANTS.items()]
     specs.append(('u0', float(u0), 'operating surge speed at which b0 and the default bandwidths '
                   'are derived [m/s]', 0.3, 2.5, False))
-    specs.append(('vehicle_params_file', '', 'Remus100Params YAML for the nominal model the design '
-                  'uses (empty: published REMUS 100 values)', None, None, True))
+    specs.append(('vehicle_params_file', '', 'Remus100Params YAML for the nominal model the '
+                  'design uses (empty: published REMUS 100 values)', None, None, True))
     for key, value in flatten(default_design(kind, u0)).items():
         if key in _MODEL_ONLY:
             continue

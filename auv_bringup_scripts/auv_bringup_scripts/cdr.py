@@ -401,8 +401,8 @@ def read_odometries(arrays):
     pose = b.num(pos, '<f8', b.all, 7)
     u = b.num(pos + 8 * (7 + 36), '<f8', b.all)[:, 0]
     b.check(arrays, read_odometry)
-    return dict(stamp=stamp, x=pose[:, 0], y=pose[:, 1], z=pose[:, 2], qw=pose[:, 6],
-                qx=pose[:, 3], qy=pose[:, 4], qz=pose[:, 5], u=u)
+    return {'stamp': stamp, 'x': pose[:, 0], 'y': pose[:, 1], 'z': pose[:, 2], 'qw': pose[:, 6],
+            'qx': pose[:, 3], 'qy': pose[:, 4], 'qz': pose[:, 5], 'u': u}
 
 
 def read_float64s(arrays):
@@ -410,7 +410,7 @@ def read_float64s(arrays):
     b = _Batch(arrays)
     v = b.num(b.start + HEADER_SIZE, '<f8', b.all)[:, 0]
     b.check(arrays, read_float64)
-    return dict(value=v)
+    return {'value': v}
 
 
 def read_joint_states(arrays, fields):
@@ -446,7 +446,7 @@ def read_joint_states(arrays, fields):
             out[name] = (msg[order], value[order])
         else:
             out[name] = (np.zeros(0, np.int64), np.zeros(0))
-    return dict(stamp=stamp, joints=out)
+    return {'stamp': stamp, 'joints': out}
 
 
 def read_float64_multi_arrays(arrays):
@@ -467,4 +467,4 @@ def read_float64_multi_arrays(arrays):
     b.take(pos - 4, 4, b.all)
     data, count, _ = b.doubles(pos, b.all)
     b.check(arrays, read_float64_multi_array)
-    return dict(labels=labels, label=label, data=data, count=count)
+    return {'labels': labels, 'label': label, 'data': data, 'count': count}

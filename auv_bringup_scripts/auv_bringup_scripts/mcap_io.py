@@ -236,7 +236,7 @@ def _suffix_problem(path):
 @dataclasses.dataclass
 class _Topic:
     name: str
-    type: str
+    type_name: str
     qos_yaml: str
     type_hash: str
     schema: Optional[tuple] = None
@@ -335,13 +335,13 @@ class BagWriter:
             raise BagWriteError(self._failed) from None
 
     def _register(self, t):
-        if t.type not in self._schemas:
-            enc, data = t.schema if t.schema is not None else message_definition(t.type)
-            self._schemas[t.type] = self._io(
-                lambda: self._writer.register_schema(t.type, enc, data))
+        if t.type_name not in self._schemas:
+            enc, data = t.schema if t.schema is not None else message_definition(t.type_name)
+            self._schemas[t.type_name] = self._io(
+                lambda: self._writer.register_schema(t.type_name, enc, data))
         metadata = {'offered_qos_profiles': t.qos_yaml, 'topic_type_hash': t.type_hash}
         t.channel_id = self._io(lambda: self._writer.register_channel(
-            t.name, 'cdr', self._schemas[t.type], metadata=metadata))
+            t.name, 'cdr', self._schemas[t.type_name], metadata=metadata))
 
     def add_topic(self, name, type_name, qos_specs=None, qos_yaml=None, topic_type_hash=None,
                   schema=None):
@@ -351,8 +351,8 @@ class BagWriter:
         overrides the definition looked up from the installed packages. Returns the channel id."""
         if name in self._topics:
             t = self._topics[name]
-            if t.type != type_name:
-                raise BagError(f'topic {name} already recorded as {t.type}, not {type_name}')
+            if t.type_name != type_name:
+                raise BagError(f'topic {name} already recorded as {t.type_name}, not {type_name}')
             return t.channel_id
         if qos_yaml is None:
             if qos_specs is None:
@@ -370,7 +370,7 @@ class BagWriter:
 
     @property
     def topics(self):
-        return {name: (t.type, t.count) for name, t in self._topics.items()}
+        return {name: (t.type_name, t.count) for name, t in self._topics.items()}
 
     # -- writing --------------------------------------------------------------------------
     def write(self, topic, data, log_time_ns, publish_time_ns=None):
@@ -462,7 +462,7 @@ class BagWriter:
             except yaml.YAMLError:
                 qos = []
             topics.append({'topic_metadata': {
-                'name': t.name, 'type': t.type, 'serialization_format': 'cdr',
+                'name': t.name, 'type': t.type_name, 'serialization_format': 'cdr',
                 'offered_qos_profiles': qos, 'type_description_hash': t.type_hash},
                 'message_count': t.file_count})
         meta = {
@@ -515,7 +515,7 @@ class BagWriter:
 @dataclasses.dataclass
 class TopicSummary:
     name: str
-    type: str
+    type: str  # noqa: A003 - public field, named as rosbag2's topic metadata ('type')
     count: int = 0
     first_ns: Optional[int] = None
     last_ns: Optional[int] = None
@@ -659,6 +659,7 @@ def _break_chunk(chunk, want_ids=None):
 class _ChunkTable:
     """The message records of one decompressed chunk as arrays, in file order: channel id, log
     time, and where each payload starts and ends in ``data`` (a uint8 array of the chunk)."""
+
     data: np.ndarray
     channel: np.ndarray
     log_time: np.ndarray
@@ -781,7 +782,7 @@ def _read_record_at(f, offset, cls):
 @dataclasses.dataclass
 class BagMessage:
     topic: str
-    type: str
+    type: str  # noqa: A003 - public field, named as rosbag2's topic metadata ('type')
     log_time: int
     publish_time: int
     sequence: int
@@ -792,6 +793,7 @@ class BagMessage:
 class MessageArrays:
     """Messages of one topic as arrays: ``log_time`` [ns] (int64) and where each CDR payload
     lies in ``data`` (uint8; a whole chunk), message ``i`` being ``data[start[i]:end[i]]``."""
+
     topic: str
     log_time: np.ndarray
     data: np.ndarray
@@ -897,7 +899,7 @@ class BagReader:
         # chunks, each decompressed and CRC checked and its records found through the message
         # indexes (checked against the records, :func:`_table_from_index`). This pass also
         # finds corrupt chunks; then the counts are those of the readable messages.
-        counted = {name: 0 for name in topics}
+        counted = dict.fromkeys(topics, 0)
         with open(self.path, 'rb') as f:
             for _ci, table in self._chunk_tables(f, summ, None):
                 for cid in np.unique(table.channel).tolist():

@@ -159,7 +159,7 @@ class StopFlag:
         self.value = False
         self.signal = None
 
-    def set(self, sig=None):
+    def set(self, sig=None):  # noqa: A003 - the threading.Event spelling its callers use
         self.value = True
         self.signal = sig
 

@@ -148,17 +148,18 @@ def _decode_message(kind, data):
     the reference the vectorised path is checked against (``load_run(reference=True)``)."""
     if kind == 'odometry':
         stamp, (x, y, z), (qw, qx, qy, qz), u = cdr.read_odometry(data)
-        return dict(stamp=stamp, x=x, y=y, z=z, qw=qw, qx=qx, qy=qy, qz=qz, u=u)
+        return {'stamp': stamp, 'x': x, 'y': y, 'z': z, 'qw': qw, 'qx': qx, 'qy': qy, 'qz': qz,
+                'u': u}
     if kind == 'joints':
         stamp, names, position, velocity = cdr.read_joint_state(data)
         arrs = {'position': position, 'velocity': velocity}
-        return dict(stamp=stamp, joints={j: [arrs[f][i] for i, n in enumerate(names)
-                                             if n == j and i < len(arrs[f])]
-                                         for j, f in _JOINT_FIELDS.items()})
+        return {'stamp': stamp, 'joints': {j: [arrs[f][i] for i, n in enumerate(names)
+                                               if n == j and i < len(arrs[f])]
+                                           for j, f in _JOINT_FIELDS.items()}}
     if kind == 'debug':
         label, values = cdr.read_float64_multi_array(data)
-        return dict(label=label, values=values)
-    return dict(value=cdr.read_float64(data))
+        return {'label': label, 'values': values}
+    return {'value': cdr.read_float64(data)}
 
 
 def _merge(kind, pieces):
@@ -330,9 +331,10 @@ def load_run(path, namespace=None, reader=None, reference=False):
     def odo(tab):
         q = np.stack([tab['qw'], tab['qx'], tab['qy'], tab['qz']], axis=1).astype(float)
         phi, theta, psi = frames.quaternion_to_euler(q)
-        return dict(t=secs(tab['t']), x=tab['x'].astype(float), y=tab['y'].astype(float),
-                    depth=tab['z'].astype(float), roll=np.asarray(phi),
-                    pitch=np.asarray(theta), heading=np.asarray(psi), speed=tab['u'].astype(float))
+        return {'t': secs(tab['t']), 'x': tab['x'].astype(float), 'y': tab['y'].astype(float),
+                'depth': tab['z'].astype(float), 'roll': np.asarray(phi),
+                'pitch': np.asarray(theta), 'heading': np.asarray(psi),
+                'speed': tab['u'].astype(float)}
 
     gt = odo(series['gt'])
     odom = odo(series['odom']) if 'odom' in series else {}
@@ -371,9 +373,9 @@ def run_from_sim(res, path=''):
     ESO debug (the result does not hold them). ``path`` names the run in the figure title."""
     from auv_bringup_scripts.sim import JOINT
     t = np.asarray(res.t, dtype=float)
-    gt = dict(t=t, x=res.position[:, 0], y=res.position[:, 1], depth=res.position[:, 2],
-              roll=res.euler[:, 0], pitch=res.euler[:, 1], heading=res.euler[:, 2],
-              speed=res.nu[:, 0])
+    gt = {'t': t, 'x': res.position[:, 0], 'y': res.position[:, 1], 'depth': res.position[:, 2],
+          'roll': res.euler[:, 0], 'pitch': res.euler[:, 1], 'heading': res.euler[:, 2],
+          'speed': res.nu[:, 0]}
     sps = {}
     for k in topics.SETPOINT_TOPICS:
         ref = np.asarray(res.setpoint[k], dtype=float)

@@ -74,7 +74,7 @@ class LinearSubsystem:
     A: np.ndarray
     B: np.ndarray
     states: tuple
-    input: str
+    input: str  # noqa: A003 - public field (``Decoupled.diving.input``), documented above
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,8 @@
 
 It only wires: ROS parameters -> :func:`auv_adrc_controller.runtime.build_loop`; ``odom`` ->
 :func:`auv_msgs_py.convert.parse_odometry` -> :class:`~auv_adrc_controller.runtime.LoopRuntime` ->
-:func:`auv_msgs_py.convert.build_joint_command` -> ``actuators/cmd`` (stamped with the odom stamp it
-answers); ``setpoint/<loop>`` -> validated setpoint -> ``<loop>_controller/active_setpoint``
+:func:`auv_msgs_py.convert.build_joint_command` -> ``actuators/cmd`` (stamped with the odom stamp
+it answers); ``setpoint/<loop>`` -> validated setpoint -> ``<loop>_controller/active_setpoint``
 (what the loop applies, latched: the confirmation ``auv setpoint`` waits for); a watchdog timer ->
 failsafe; ``/diagnostics``.
 
@@ -145,7 +145,8 @@ class LoopNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0, lambda: self.publish_diagnostics(periodic=True), clock=steady)
         self.create_timer(0.25, self._log_setpoint_summary, clock=steady)
-        self.get_logger().info(f'{kind} loop up ({self.loop_values["controller"]}): ' + describe(loop))
+        self.get_logger().info(f'{kind} loop up ({self.loop_values["controller"]}): '
+                               + describe(loop))
 
     def now_s(self):
         return self.get_clock().now().nanoseconds * 1e-9
@@ -173,7 +174,8 @@ class LoopNode(Node):
             self.get_logger().error(self.gap_text)
             self.publish_diagnostics()
         elif was_failsafe:
-            self.get_logger().info('fresh odom: leaving failsafe, loop reset to the measured state')
+            self.get_logger().info('fresh odom: leaving failsafe, loop reset to the measured '
+                                   'state')
         self.last_state = state
         for answer in self.rt.take_answers():  # held steps released by this state
             self._publish_command(*answer)

@@ -61,7 +61,7 @@ from auv_model.parameters import check_plant_values, describe_disturbance, \
     disturbance_change, disturbance_models, DISTURBANCE_PARAMETERS, PLANT_PARAMETERS as PARAMETERS
 from auv_model.params import Remus100Params
 from auv_model.plant import Plant
-from auv_model.plant_runtime import PlantRuntime, periods_due
+from auv_model.plant_runtime import periods_due, PlantRuntime
 from auv_model.plant_trace import latency_summary_ms, trace_path, TraceWriter
 from auv_model.state import ActuatorCommand, VehicleState
 from auv_msgs_py import convert, qos, topics
