@@ -98,7 +98,8 @@ def eso_reset(z, zo, order, y, ydot, f):
 def linear_eso_step(z, zo, M, mo, m, u, y):
     """Current-observer step of :class:`LinearESO` (Miklosovic et al. 2006; Herbst 2013):
     ``z(k) = Phi z(k-1) + Gam u(k-1) + L y(k)`` with ``Phi = A_d - L C A_d``,
-    ``Gam = B_d - L C B_d``; ``m = n + 1`` states, matrices in ``M[mo:]`` (layout ``M_*``)."""
+    ``Gam = B_d - L C B_d``; ``m = n + 1`` states, matrices in ``M[mo:]`` (layout ``M_*``).
+    """
     z0 = z[zo]
     z1 = z[zo + 1]
     z2 = z[zo + 2] if m > 2 else 0.0
@@ -117,7 +118,8 @@ def linear_eso_step(z, zo, M, mo, m, u, y):
 def rate_aided_eso_step(z, zo, M, mo, u, y, y_rate):
     """Current-observer step of :class:`RateAidedESO` (n = 2, 3 states) with the measured angle
     ``y(k)`` and rate ``y_rate(k)``: ``z(k) = Phi z(k-1) + Gam u(k-1) + L_y y(k) + L_r y_rate(k)``
-    (the :func:`linear_eso_step` of the matrices in ``M[mo:]`` plus the rate gain ``M_LR``)."""
+    (the :func:`linear_eso_step` of the matrices in ``M[mo:]`` plus the rate gain ``M_LR``).
+    """
     linear_eso_step(z, zo, M, mo, 3, u, y)
     for r in range(3):
         z[zo + r] += M[mo + M_LR + r] * y_rate
@@ -423,7 +425,8 @@ class RateAidedESO(LinearESO):
 
 def make_eso(kind: str, order: int, omega_o: float, b0: float, **kw) -> _EsoBase:
     """Build an ESO by name (:data:`ESO_KINDS`): ``'linear'``, ``'nonlinear'`` or
-    ``'rate_aided'`` (order 2)."""
+    ``'rate_aided'`` (order 2).
+    """
     if kind in ('linear', 'rate_aided'):
         if kw:
             raise ValueError(f'{kind} ESO takes no extra parameters, got {sorted(kw)}')

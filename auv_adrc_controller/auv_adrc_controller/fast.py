@@ -210,7 +210,8 @@ def _adrc_reset(p, o, s, so, y, u, ydot):
 @numba.njit(cache=True, nogil=True)
 def _adrc_update(p, o, s, so, ref, y, dt, mat, y_rate):
     """Adrc.update(ref, y, dt, y_rate) with the ESO matrix set ``mat`` (0: first step, 1: later);
-    ``y_rate`` is used by the rate-aided ESO only."""
+    ``y_rate`` is used by the rate-aided ESO only.
+    """
     v1, v2 = td_step(int(p[o + A_TDK]), s[so + S_X1], s[so + S_X2], ref, dt, p[o + A_TDR],
                      p[o + A_TDH0], p[o + A_TDK1], p[o + A_TDK2], p[o + A_TDYL], p[o + A_TDAL])
     s[so + S_X1] = v1
@@ -255,7 +256,8 @@ _ssa = ssa_kernel   # the measured yaw of a noisy sample, wrapped as SensorNoise
 @numba.njit(cache=True, nogil=True)
 def _loop_reset(p, s, z, th, psi, u, w, q, r, applied):
     """``LoopRuntime`` reset: the loop restarts at the measured state with the actuator value
-    actually applied (``applied``: shaft speed for speed; the fin loops reset with it too)."""
+    actually applied (``applied``: shaft speed for speed; the fin loops reset with it too).
+    """
     typ = int(p[L_TYPE])
     if typ == SPEED_ADRC or typ == SPEED_PID:
         n = min(max(applied, p[L_B]), p[L_C])

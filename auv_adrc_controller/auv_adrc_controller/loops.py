@@ -219,7 +219,8 @@ def _adrc(order, b0, wc, wo, td, eso, law, u_min, u_max, rate_limit, td_r, td_om
 @kernel
 def depth_rate(u, w, theta):
     """Depth rate from the body velocities at zero roll: ``z' = -u sin(theta) + w cos(theta)``
-    (Fossen 2021, Eq. 2.40)."""
+    (Fossen 2021, Eq. 2.40).
+    """
     return -u * math.sin(theta) + w * math.cos(theta)
 
 
@@ -244,7 +245,8 @@ class _Loop:
 
     def warm(self) -> None:
         """Run the blocks' compiled step functions once on a copy (compiles them, or loads them
-        from numba's cache), so a node's first state is not delayed by it."""
+        from numba's cache), so a node's first state is not delayed by it.
+        """
         import copy
 
         from auv_model.state import VehicleState
@@ -451,7 +453,8 @@ def make_loop(kind: str, controller: str = 'adrc', td: str = 'improved', eso: st
 def _simulate(loop_depth, t_end=100.0, z_ref=10.0, dt=0.01, plant_dt=0.005, u0=1.5, params=None):
     """Depth step on the full plant through the closed-loop engine
     (:func:`auv_adrc_controller.engine.run_loops`): the depth loop under study and the speed loop
-    at ``u0``, rudder at 0; returns rows (t, z, theta, fin command), t = 0 included."""
+    at ``u0``, rudder at 0; returns rows (t, z, theta, fin command), t = 0 included.
+    """
     import numpy as np
     from auv_model.state import VehicleState
 
@@ -468,7 +471,8 @@ def step_metrics(rows, z_ref=10.0, band=0.1) -> Dict[str, float]:
     """Metrics of a depth step (rows of :func:`_simulate`) with
     :func:`auv_adrc_controller.metrics.step_metrics` (overshoot [% of the step], settling time
     into +/- ``band`` [s], nan if never; IAE; ``final_error = z_ref - z``), plus the fin travel
-    [rad] and the lowest pitch [rad]."""
+    [rad] and the lowest pitch [rad].
+    """
     import numpy as np
 
     from . import metrics as M

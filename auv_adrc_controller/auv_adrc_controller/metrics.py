@@ -179,7 +179,8 @@ def per_step_metrics(t, y, ref, band_pct=2.0, band_abs=0.0, angle=False):
     """:func:`step_metrics` of every setpoint step of a run, each over its own window (from
     its change of ``ref`` to the next one), in time order; windows of fewer than two samples
     where ``ref`` and ``y`` are defined are left out. Each dict also holds ``ref``, the
-    setpoint of the window."""
+    setpoint of the window.
+    """
     t, y, ref = np.asarray(t, float), np.asarray(y, float), np.asarray(ref, float)
     ok = np.isfinite(ref) & np.isfinite(y) & np.isfinite(t)
     t, y, ref = t[ok], y[ok], ref[ok]
@@ -199,7 +200,8 @@ def per_step_metrics(t, y, ref, band_pct=2.0, band_abs=0.0, angle=False):
 
 def tracking_metrics(t, y, ref, band_pct=2.0, band_abs=0.0, angle=False):
     """Whole-run metrics of a tracking loop: IAE/ISE over every sample where ``ref`` is defined,
-    plus step metrics of the *largest* setpoint step (overshoot, settling, rise)."""
+    plus step metrics of the *largest* setpoint step (overshoot, settling, rise).
+    """
     t, y, ref = np.asarray(t, float), np.asarray(y, float), np.asarray(ref, float)
     ok = np.isfinite(ref) & np.isfinite(y) & np.isfinite(t)
     t, y, ref = t[ok], y[ok], ref[ok]

@@ -79,7 +79,8 @@ Q_NS = 6
 def pid_reset(p, po, s, so, y, has_y, u):
     """Bumpless reset of the PID with parameters ``p[po:]`` and state ``s[so:]`` (layouts
     ``P_*``, ``Q_*``): ``u`` clipped to the limits, integrator ``I = sign u`` (so ``ref = y``
-    gives ``u`` next), previous measurement ``y`` (``has_y``), filtered rate and error 0."""
+    gives ``u`` next), previous measurement ``y`` (``has_y``), filtered rate and error 0.
+    """
     u = min(max(u, p[po + P_UMIN]), p[po + P_UMAX])
     s[so + Q_I] = p[po + P_SIGN] * u
     s[so + Q_U] = u
@@ -142,7 +143,8 @@ def pid_step(p, po, s, so, ref, y, dt, has_rate, y_rate):
 @kernel
 def ref_filter_step(z_d, z_ref, dt, w_dz):
     """First-order reference filter of :class:`DepthCascadePid` (Fossen 2021; reference 4.1):
-    ``z_d(k+1) = exp(-h w_dz) z_d(k) + (1 - exp(-h w_dz)) z_ref``."""
+    ``z_d(k+1) = exp(-h w_dz) z_d(k) + (1 - exp(-h w_dz)) z_ref``.
+    """
     a = math.exp(-dt * w_dz)
     return a * z_d + (1.0 - a) * z_ref
 

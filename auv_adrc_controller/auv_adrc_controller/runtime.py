@@ -62,7 +62,8 @@ NEUTRAL = 0.0
 class StateGap(collections.namedtuple('StateGap', 'age from_stamp_ns to_stamp_ns')):
     """A gap between two states found by :meth:`LoopRuntime.on_state`: ``age`` [s, node clock]
     since the previous state was received, and the stamps [ns] of the states on either side
-    (``from_stamp_ns`` None after failsafe)."""
+    (``from_stamp_ns`` None after failsafe).
+    """
 
     def describe(self):
         text = f'no odom for {self.age:.3f} s'
@@ -147,13 +148,15 @@ class LoopRuntime:
 
     def take_answers(self):
         """``[(stamp_ns, command)]`` of the held steps answered since the last call, in order:
-        the node publishes them as it would have on their states."""
+        the node publishes them as it would have on their states.
+        """
         out, self.answers = self.answers, []
         return out
 
     def applied_for(self, stamp_ns):
         """The applied value of the plant step stamped ``stamp_ns`` or, lacking it, of the newest
-        earlier step; the latest value of any kind when no stamped one is that old."""
+        earlier step; the latest value of any kind when no stamped one is that old.
+        """
         if stamp_ns in self.applied_at:
             return self.applied_at[stamp_ns]
         earlier = [v for s, v in self.applied_at.items() if s <= stamp_ns]
@@ -161,7 +164,8 @@ class LoopRuntime:
 
     def _release(self):
         """Reset at the first held step with the best applied value known for it, then answer
-        every held step in order."""
+        every held step in order.
+        """
         held, self.pending = self.pending, []
         stamp_ns, state, _ = held[0]
         self._reset(state, self.applied_for(stamp_ns), stamp_ns)

@@ -157,7 +157,8 @@ def linear_td_step(x1, x2, v, r, h):
 @kernel
 def fhan_td_step(x1, x2, v, r, h0, h):
     """One step of Han's discrete TD :class:`FhanTD` (Han 2009; reference section 3.a):
-    ``fh = fhan(x1 - v, x2, r, h0)``, ``x1 += h x2``, ``x2 += h fh`` (forward Euler)."""
+    ``fh = fhan(x1 - v, x2, r, h0)``, ``x1 += h x2``, ``x2 += h fh`` (forward Euler).
+    """
     fh = fhan(x1 - v, x2, r, h0)
     return x1 + h * x2, x2 + h * fh
 
@@ -169,6 +170,8 @@ def ptos_accel(e, x2, r, k1, k2, y_l, alpha):
         f(e) = (k1 / k2) e                                 if |e| <= y_l
              = sign(e) (sqrt(2 alpha r |e|) - r / k2)      otherwise
         x2'  = -r sat(k2 (f(e) + x2) / r)
+
+    ``sat`` clips to [-1, 1].
     """
     ae = abs(e)
     if ae <= y_l:
@@ -186,7 +189,8 @@ def ptos_accel(e, x2, r, k1, k2, y_l, alpha):
 @kernel
 def ptos_td_step(x1, x2, v, r, k1, k2, y_l, alpha, h):
     """One caller step of :class:`ImprovedTD`: semi-implicit Euler sub-steps with
-    ``k2 h_sub <= 0.2`` (``x2 += h_sub accel(x1 - v, x2)``, then ``x1 += h_sub x2``)."""
+    ``k2 h_sub <= 0.2`` (``x2 += h_sub accel(x1 - v, x2)``, then ``x1 += h_sub x2``).
+    """
     n = max(1, int(math.ceil(h * k2 / 0.2)))
     hs = h / n
     for _ in range(n):

@@ -14,7 +14,8 @@
 """argparse ``type=`` validators shared by every ``auv`` verb and node CLI (like ros2cli's
 ``positive_int``/``positive_float``): a bad value fails at parse time, before any node exists,
 with a message that says what was expected. :func:`node_main` is the command line of the node
-executables that have options of their own (recorder, player, foxglove_bridge)."""
+executables that have options of their own (recorder, player, foxglove_bridge).
+"""
 import argparse
 import math
 import re
@@ -34,7 +35,8 @@ NEGATIVE_NUMBER = re.compile(r'^-(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|inf
 class ArgumentParser(argparse.ArgumentParser):
     """``argparse.ArgumentParser`` that takes every float spelling of a negative number
     (:data:`NEGATIVE_NUMBER`) as a value wherever a value is expected; sub-parsers inherit it.
-    The value then meets its ``type=`` validator, which gives the real reason ("not finite")."""
+    The value then meets its ``type=`` validator, which gives the real reason ("not finite").
+    """
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
@@ -101,7 +103,8 @@ def did_you_mean(word, choices):
 
 def yaml_value(text):
     """A command-line value read as YAML, as ``--ros-args -p`` does (numbers like ``1e9``
-    included, see :mod:`auv_msgs_py.yaml_numbers`); unparsable YAML is kept as the string."""
+    included, see :mod:`auv_msgs_py.yaml_numbers`); unparsable YAML is kept as the string.
+    """
     import yaml
 
     from auv_msgs_py.yaml_numbers import safe_load
@@ -121,7 +124,8 @@ def assignment(text):
     """``--set`` of every verb: ``SCOPE.PARAM:=VALUE`` or ``SCOPE.PARAM=VALUE`` ->
     ``(scope, param, value)``; SCOPE is a node (``auv bringup``: ``depth_controller``, ``*``)
     or a loop (``auv sim``: ``depth``, also ``depth_controller``). The verb checks the scope and
-    the parameter against the declared parameters."""
+    the parameter against the declared parameters.
+    """
     m = _ASSIGNMENT.match(text)
     if not m:
         raise argparse.ArgumentTypeError(
@@ -136,7 +140,8 @@ def assignment(text):
 
 def split_ros_args(argv):
     """``(own, ros)``: the arguments before ``--ros-args`` and the ROS arguments from it on
-    (everything after ``--ros-args`` belongs to rcl: ``auv run pkg exe --ros-args -p x:=1``)."""
+    (everything after ``--ros-args`` belongs to rcl: ``auv run pkg exe --ros-args -p x:=1``).
+    """
     argv = list(argv)
     if '--ros-args' not in argv:
         return argv, []

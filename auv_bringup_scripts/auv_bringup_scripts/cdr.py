@@ -62,7 +62,8 @@ _PLANS = {}
 
 def _plan(cls):
     """``[(kind, field name, element size)]`` of a message class, from its ``SLOT_TYPES``
-    (cached: the walk then costs a few attribute reads per field)."""
+    (cached: the walk then costs a few attribute reads per field).
+    """
     plan = _PLANS.get(cls)
     if plan is not None:
         return plan
@@ -89,7 +90,8 @@ def _plan(cls):
 
 def _c_string_size(value):
     """Bytes of a CDR string after its length: UTF-8 up to the first NUL (rclpy passes strings
-    to C, which ends them there), plus the terminating NUL."""
+    to C, which ends them there), plus the terminating NUL.
+    """
     data = value.encode('utf-8')
     cut = data.find(0)
     return (len(data) if cut < 0 else cut) + 1
@@ -98,7 +100,8 @@ def _c_string_size(value):
 def _walk(msg, pos, pads):
     """End position of ``msg``'s CDR form starting at body offset ``pos``; appends the padding
     spans to ``pads``. An empty message is one uint8 (rosidl's
-    ``structure_needs_at_least_one_member``)."""
+    ``structure_needs_at_least_one_member``).
+    """
     plan = _plan(type(msg))
     if not plan:
         return pos + 1
@@ -132,7 +135,8 @@ def _walk(msg, pos, pads):
 
 def cdr_layout(msg):
     """``(length, padding spans)`` of the CDR form of ``msg``, both counted in bytes from the
-    start of the serialized buffer (encapsulation header included)."""
+    start of the serialized buffer (encapsulation header included).
+    """
     pads = []
     length = _walk(msg, 0, pads)
     return HEADER_SIZE + length, [(a + HEADER_SIZE, b + HEADER_SIZE) for a, b in pads]
@@ -159,7 +163,8 @@ class CdrError(ValueError):
 
 def _order(data):
     """``'<'`` or ``'>'`` from the encapsulation header (representation id 0x0000 CDR_BE,
-    0x0001 CDR_LE; the options bytes are ignored)."""
+    0x0001 CDR_LE; the options bytes are ignored).
+    """
     if len(data) < HEADER_SIZE or data[0] != 0 or data[1] not in (0, 1):
         raise CdrError(f'not a plain CDR payload (header {bytes(data[:HEADER_SIZE]).hex()})')
     return '<' if data[1] == 1 else '>'
@@ -167,7 +172,8 @@ def _order(data):
 
 def _align(pos, n):
     """``pos`` (absolute, header included) moved up to a multiple of ``n`` counted from the end
-    of the encapsulation header."""
+    of the encapsulation header.
+    """
     return HEADER_SIZE + -(-(pos - HEADER_SIZE) // n) * n
 
 
@@ -203,7 +209,8 @@ def _stamp(data, e):
 
 def read_odometry(data):
     """``(stamp_ns, (x, y, z), (w, x, y, z), u)`` of a nav_msgs/Odometry: pose position and
-    orientation quaternion, twist linear x."""
+    orientation quaternion, twist linear x.
+    """
     try:
         e = _order(data)
         stamp, pos = _stamp(data, e)
@@ -268,7 +275,8 @@ class _Batch:
     position is an int64 array, one entry per payload, moved by the alignment rules of the
     per-message readers above, in each payload's own byte order. ``active`` masks say which
     payloads hold the field. A read past a payload's end marks it in ``bad`` instead of
-    raising; :meth:`check` then lets the per-message reader name that payload's problem."""
+    raising; :meth:`check` then lets the per-message reader name that payload's problem.
+    """
 
     def __init__(self, arrays):
         self.data, self.start, self.end = arrays.data, arrays.start, arrays.end
@@ -306,7 +314,8 @@ class _Batch:
 
     def count(self, pos, active, min_size):
         """``(uint32 count at pos aligned to 4, position after it)``; a count whose elements
-        (``min_size`` bytes or more each) cannot fit in the payload marks it bad."""
+        (``min_size`` bytes or more each) cannot fit in the payload marks it bad.
+        """
         pos = self.align(pos, 4)
         n = self.num(pos, '<u4', active)[:, 0].astype(np.int64)
         pos = pos + 4
@@ -319,7 +328,8 @@ class _Batch:
 
     def strings(self, pos, active):
         """``(distinct strings, index of each payload's string, position after)``; a string is
-        cut at its first NUL and decoded as UTF-8 with replacement, as :func:`_string`."""
+        cut at its first NUL and decoded as UTF-8 with replacement, as :func:`_string`.
+        """
         n, pos = self.count(pos, active, 1)
         self.bad |= active & (pos + n > self.end)
         live = active & ~self.bad
@@ -336,7 +346,8 @@ class _Batch:
 
     def doubles(self, pos, active):
         """``(values (n, largest count) nan-padded, counts, position after)`` of a float64[]
-        (an empty sequence is not aligned to 8, as :func:`_doubles`)."""
+        (an empty sequence is not aligned to 8, as :func:`_doubles`).
+        """
         n, pos = self.count(pos, active, 8)
         live = active & (n > 0)
         pos = np.where(live, self.align(pos, 8), pos)
@@ -361,7 +372,8 @@ class _Batch:
 
     def check(self, arrays, reader):
         """Raise the per-message ``reader``'s :class:`CdrError` for the first bad payload
-        (its ``index`` attribute: which payload)."""
+        (its ``index`` attribute: which payload).
+        """
         if not self.bad.any():
             return
         i = int(np.argmax(self.bad))
@@ -378,7 +390,8 @@ class _Batch:
 def _distinct_rows(raw, few=32):
     """``(distinct rows, index of each row's)`` of a uint8 matrix. The strings of a topic are
     nearly always a handful (frame ids, joint names, labels): those are found by comparing
-    every row with each new one; beyond ``few`` distinct rows, by sorting."""
+    every row with each new one; beyond ``few`` distinct rows, by sorting.
+    """
     ids = np.full(len(raw), -1, dtype=np.int64)
     keys = []
     while len(keys) < few:
@@ -394,7 +407,8 @@ def _distinct_rows(raw, few=32):
 
 def read_odometries(arrays):
     """:func:`read_odometry` of every payload of ``arrays``: ``{stamp, x, y, z, qw, qx, qy,
-    qz, u}`` arrays (stamp int64 [ns])."""
+    qz, u}`` arrays (stamp int64 [ns]).
+    """
     b = _Batch(arrays)
     stamp, pos = b.stamp()
     pos = b.align(b.skip_string(pos, b.all), 8)  # child_frame_id, then the pose doubles
@@ -417,7 +431,8 @@ def read_joint_states(arrays, fields):
     """The joints of :func:`read_joint_state` of every payload: ``{stamp, joints}`` with
     ``joints[name] = (message index, value)`` arrays, one entry per occurrence of ``name`` in a
     message's names whose ``fields[name]`` array (``'position'`` or ``'velocity'``) has an
-    element at that index; in message order, then name order."""
+    element at that index; in message order, then name order.
+    """
     b = _Batch(arrays)
     stamp, pos = b.stamp()
     count, pos = b.count(pos, b.all, 4)
@@ -452,7 +467,8 @@ def read_joint_states(arrays, fields):
 def read_float64_multi_arrays(arrays):
     """:func:`read_float64_multi_array` of every payload: ``{labels, label, data, count}``:
     the distinct first-dimension labels, each payload's index into them, its data as rows of a
-    nan-padded matrix and its data length."""
+    nan-padded matrix and its data length.
+    """
     b = _Batch(arrays)
     ndim, pos = b.count(b.start + HEADER_SIZE, b.all, 12)
     labels, label = [''], np.zeros(len(ndim), np.int64)

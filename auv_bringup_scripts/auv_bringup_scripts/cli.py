@@ -106,7 +106,8 @@ def _main(argv):
 
 def _domain_problem(args):
     """A ``ROS_DOMAIN_ID`` in the environment that rcl would refuse (with a traceback from deep
-    inside rclpy) for a verb that joins the ROS graph; None if fine or not used."""
+    inside rclpy) for a verb that joins the ROS graph; None if fine or not used.
+    """
     uses_dds = args.verb in ('run', 'bringup', 'setpoint') or \
         getattr(args, 'bag_verb', None) in ('record', 'play')
     text = os.environ.get('ROS_DOMAIN_ID', '').strip()
@@ -126,7 +127,8 @@ EXIT_BROKEN_PIPE = 141
 
 def _silence_stdout():
     """Point stdout at /dev/null so the interpreter's final flush cannot raise again (the recipe
-    of the Python docs, "Note on SIGPIPE")."""
+    of the Python docs, "Note on SIGPIPE").
+    """
     try:
         fd = sys.stdout.fileno()
     except (AttributeError, OSError, ValueError):  # not a real file (captured output)

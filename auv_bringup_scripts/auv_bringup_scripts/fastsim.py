@@ -114,7 +114,8 @@ def _changed_current(scn, VC, mean0, n_steps, substeps):
     """The per-step current table with the scenario's mid-run mean changes: from the control
     step at or after each change's t (when ``sim.run`` applies it, before that period's
     integration), the mean is the new one; the Gauss-Markov part is unchanged, as
-    :meth:`auv_model.plant.Plant.set_disturbance` keeps it."""
+    :meth:`auv_model.plant.Plant.set_disturbance` keeps it.
+    """
     VC = np.array(np.broadcast_to(VC, (max(n_steps, 1), 3)) if VC.shape[0] == 1 else VC,
                   dtype=float)
     for t, mean in scn.current_changes:

@@ -85,7 +85,8 @@ _Z_TO_X = tuple(float(v) for v in frames.euler_to_quaternion(0.0, math.pi / 2, 0
 
 def rotate(quaternion, vector):
     """``vector`` rotated by the unit quaternion ``[η, ε1, ε2, ε3]`` (Fossen 2021, Eq. 2.72:
-    R(q) = I + 2η S(ε) + 2 S(ε)^2, S the cross-product matrix)."""
+    R(q) = I + 2η S(ε) + 2 S(ε)^2, S the cross-product matrix).
+    """
     eta = float(quaternion[0])
     eps = np.asarray(quaternion[1:], dtype=float)
     v = np.asarray(vector, dtype=float)
@@ -187,7 +188,8 @@ class Track:
 
 def vehicle_namespace(odom_topic):
     """The vehicle namespace of an odometry topic: ``/auv1/odom`` -> ``/auv1``, ``/odom`` -> ``/``;
-    ``None`` if the topic is not a vehicle's ``odom``."""
+    ``None`` if the topic is not a vehicle's ``odom``.
+    """
     suffix = '/' + topics.ODOM
     if not odom_topic.endswith(suffix):
         return None
@@ -295,7 +297,8 @@ def scene_update(vehicles, t_ns, geometry=HullGeometry()):
 def frame_transforms(poses, t_ns):
     """``foxglove.FrameTransforms``: ``world_enu -> world_ned`` and, for each
     ``(child_frame, position (3,), quaternion [η ε1 ε2 ε3])`` of ``poses``,
-    ``world_ned -> child_frame`` (the odometry pose unchanged)."""
+    ``world_ned -> child_frame`` (the odometry pose unchanged).
+    """
     from foxglove.messages import FrameTransform, FrameTransforms, Quaternion
     stamp = _stamp(t_ns)
 
@@ -312,7 +315,8 @@ def frame_transforms(poses, t_ns):
 def ros2msg_schema(type_name):
     """``(encoding, data)`` of a ROS message type's Foxglove channel schema: the definition the
     MCAP writer stores (``ros2msg``, dependencies concatenated; ``ros2idl`` if only the .idl is
-    installed); ``None`` if the type is not installed (the bridge skips such a topic)."""
+    installed); ``None`` if the type is not installed (the bridge skips such a topic).
+    """
     from auv_bringup_scripts.mcap_io import message_definition
     encoding, data = message_definition(type_name)
     return (encoding, data) if encoding else None
@@ -386,7 +390,8 @@ def layout(namespace='/'):
 
 def layout_json(namespace='/'):
     """The text of the shipped ``config/foxglove_layout.json``; regenerate it with ``python -m
-    auv_bringup_scripts.foxglove_bridge > auv_bringup_scripts/config/foxglove_layout.json``."""
+    auv_bringup_scripts.foxglove_bridge > auv_bringup_scripts/config/foxglove_layout.json``.
+    """
     import json
     return json.dumps(layout(namespace), indent=2) + '\n'
 

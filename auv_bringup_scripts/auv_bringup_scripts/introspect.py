@@ -111,7 +111,8 @@ def call_service(node, request, timeout, what, retry_every=1.5):
     """``request()`` returns a future; spin until it is done and return its result, sending it
     again every ``retry_every`` s without an answer (a server that has not yet matched our
     response reader drops the response -- a race of freshly discovered services; every call of
-    these verbs may be repeated). :class:`CliError` naming ``what`` after ``timeout`` s."""
+    these verbs may be repeated). :class:`CliError` naming ``what`` after ``timeout`` s.
+    """
     import rclpy
     end = time.monotonic() + timeout
     while True:
@@ -139,7 +140,8 @@ def discover(node, spin_time, quiet=QUIET_TIME, extra=EXTRA_TIME):
     """Spin ``spin_time`` s, then on while the graph still changes: until it has been unchanged
     for ``quiet`` s or ``extra`` s more have passed. Fast DDS finds participants first and their
     endpoints a little later, and on a busy machine both trickle in over seconds. A graph with no
-    other node yet gets the whole ``extra`` (seen: an empty ``node list`` after 2 s at load 7)."""
+    other node yet gets the whole ``extra`` (seen: an empty ``node list`` after 2 s at load 7).
+    """
     import rclpy
     t0 = time.monotonic()
     last = graph_signature(node)
@@ -160,7 +162,8 @@ def discover(node, spin_time, quiet=QUIET_TIME, extra=EXTRA_TIME):
 class CliNode:
     """``with CliNode(args) as node:`` -- rclpy up on the chosen domain, a hidden node that has
     spun ``args.spin_time`` s to discover the graph (``discover=False``: not at all, the verb
-    waits for what it needs); shut down on exit."""
+    waits for what it needs); shut down on exit.
+    """
 
     def __init__(self, args, name=None, discover=True):
         self.args = args
@@ -202,7 +205,8 @@ class CliNode:
 
 def run_verb(label, fn, args):
     """Call ``fn(args)``; a :class:`CliError` is printed as ``label: error: ...`` and gives 1,
-    Ctrl-C gives 130 (no traceback)."""
+    Ctrl-C gives 130 (no traceback).
+    """
     import sys
 
     from rclpy.executors import ExternalShutdownException
@@ -217,7 +221,8 @@ def run_verb(label, fn, args):
 
 def subcommands(parser, dest, verbs):
     """Add one sub-parser per ``(name, help, add_arguments)`` of ``verbs`` (each with the common
-    options); returns ``{name: parser}``."""
+    options); returns ``{name: parser}``.
+    """
     sub = parser.add_subparsers(dest=dest, metavar='{' + ','.join(v[0] for v in verbs) + '}')
     sub.required = True
     out = {}

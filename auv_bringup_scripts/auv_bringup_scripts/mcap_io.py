@@ -348,7 +348,8 @@ class BagWriter:
         """Declare a topic. ``qos_specs``: list of :class:`auv_msgs_py.qos.QosSpec` (one per
         publisher; default: the contract profile if ``name`` is a contract topic, else none);
         ``qos_yaml`` overrides with ready-made rosbag2 YAML; ``schema`` = ``(encoding, bytes)``
-        overrides the definition looked up from the installed packages. Returns the channel id."""
+        overrides the definition looked up from the installed packages. Returns the channel id.
+        """
         if name in self._topics:
             t = self._topics[name]
             if t.type_name != type_name:
@@ -562,7 +563,8 @@ class BagSummary:
 @dataclasses.dataclass
 class DamagedChunk:
     """A chunk whose data cannot be read (bit flip, bad copy): skipped, the rest of the file is
-    read. ``messages`` comes from the chunk's message indexes (outside the chunk), if readable."""
+    read. ``messages`` comes from the chunk's message indexes (outside the chunk), if readable.
+    """
 
     offset: int
     reason: str
@@ -583,7 +585,8 @@ class _CorruptChunk(Exception):
 
 def _corrupt(chunk, offset, exc):
     """:class:`_CorruptChunk` for a failure reading ``chunk``, with the reason (``zstd: ...``,
-    ``CRC mismatch``, ...)."""
+    ``CRC mismatch``, ...).
+    """
     name = type(exc).__name__
     if name == 'ZstdError':
         reason = f'zstd: {exc}'
@@ -598,7 +601,8 @@ def _corrupt(chunk, offset, exc):
 
 def _chunk_records(chunk, offset, want_ids=None):
     """The records inside ``chunk`` (decompressed, CRC checked); :class:`_CorruptChunk` if the
-    chunk cannot be read, with the reason."""
+    chunk cannot be read, with the reason.
+    """
     try:
         return _break_chunk(chunk, want_ids)
     except Exception as exc:  # noqa: B902 - any failure inside one chunk damages that chunk only
@@ -612,7 +616,8 @@ _MESSAGE_HEAD = struct.Struct('<HIQQ')  # channel_id, sequence, log_time, publis
 
 def _walk_records(data, start, end):
     """``(opcode, body start, record end)`` of every record of ``data[start:end]`` in order. A
-    record running past ``end`` raises ValueError (its length cannot be trusted)."""
+    record running past ``end`` raises ValueError (its length cannot be trusted).
+    """
     pos = start
     while pos < end:
         if pos + 9 > end:
@@ -638,7 +643,8 @@ def _break_chunk(chunk, want_ids=None):
     library's ``breakup_chunk`` returns them, with the message records unpacked by one struct
     call each instead of five stream reads (a third of a report's time on a long bag); messages
     of channels not in ``want_ids`` (None: all) are skipped unbuilt. A record running past the
-    end of the chunk raises ValueError."""
+    end of the chunk raises ValueError.
+    """
     data = _chunk_data(chunk)
     view = memoryview(data)
     out = []
@@ -658,7 +664,8 @@ def _break_chunk(chunk, want_ids=None):
 @dataclasses.dataclass
 class _ChunkTable:
     """The message records of one decompressed chunk as arrays, in file order: channel id, log
-    time, and where each payload starts and ends in ``data`` (a uint8 array of the chunk)."""
+    time, and where each payload starts and ends in ``data`` (a uint8 array of the chunk).
+    """
 
     data: np.ndarray
     channel: np.ndarray
@@ -678,7 +685,8 @@ def _gather_le(arr, pos, n, dtype):
 
 def _index_entries(f, ci):
     """``(channel ids, log times, record offsets)`` of a chunk from its message index records
-    (outside the chunk, uncompressed), or None if it has none or they are unreadable."""
+    (outside the chunk, uncompressed), or None if it has none or they are unreadable.
+    """
     if not ci.message_index_offsets:
         return None
     first = min(ci.message_index_offsets.values())
@@ -705,7 +713,8 @@ def _table_from_index(arr, entries):
     """:class:`_ChunkTable` of the chunk bytes ``arr`` from its message index ``entries``, or
     None unless they describe every message record exactly: each indexed offset holds a message
     record of that channel and log time inside the chunk, and the bytes between them hold only
-    other records (schemas, channels), so no message is missing from the index."""
+    other records (schemas, channels), so no message is missing from the index.
+    """
     cids, times, offs = entries
     size = len(arr)
     order = np.argsort(offs, kind='stable')
@@ -739,7 +748,8 @@ def _table_from_index(arr, entries):
 
 def _table_from_walk(arr):
     """:class:`_ChunkTable` of the chunk bytes ``arr`` found record by record (a chunk without
-    usable message indexes); ValueError if a record is torn."""
+    usable message indexes); ValueError if a record is torn.
+    """
     raw = arr.tobytes()
     rows = [(body, end) for op, body, end in _walk_records(raw, 0, len(raw))
             if op == _OP_MESSAGE]
@@ -792,7 +802,8 @@ class BagMessage:
 @dataclasses.dataclass
 class MessageArrays:
     """Messages of one topic as arrays: ``log_time`` [ns] (int64) and where each CDR payload
-    lies in ``data`` (uint8; a whole chunk), message ``i`` being ``data[start[i]:end[i]]``."""
+    lies in ``data`` (uint8; a whole chunk), message ``i`` being ``data[start[i]:end[i]]``.
+    """
 
     topic: str
     log_time: np.ndarray
@@ -919,7 +930,8 @@ class BagReader:
     def _chunk_tables(self, f, summ, want_ids):
         """``(chunk index, _ChunkTable)`` of every readable chunk holding a channel of
         ``want_ids`` (None: every chunk), in file order; a corrupt chunk is recorded (with the
-        message count of its indexes) and skipped."""
+        message count of its indexes) and skipped.
+        """
         chunks = sorted(_chunks_holding(summ, want_ids), key=lambda ci: ci.chunk_start_offset)
         for ci in chunks:
             try:
@@ -951,7 +963,8 @@ class BagReader:
         Chunks are opened here, one by one: a corrupt chunk is skipped (and listed in the
         summary's ``damaged``, with the message count of the message indexes that follow it)
         and the scan goes on with the next record. A torn record ends the scan (its length
-        field cannot be trusted, so nothing after it can be found)."""
+        field cannot be trusted, so nothing after it can be found).
+        """
         with open(self.path, 'rb') as f:
             reader = StreamReader(f, skip_magic=False, emit_chunks=True,
                                   validate_crcs=validate_crcs)
@@ -1067,7 +1080,8 @@ class BagReader:
         stably by log time, as :meth:`messages` orders them). A complete file is read chunk by
         chunk through its indexes, a piece per chunk and topic, without building a Python
         object per message; other files (truncated, no summary) through :meth:`messages`, a
-        piece per topic. Corrupt chunks are skipped and recorded as in :meth:`messages`."""
+        piece per topic. Corrupt chunks are skipped and recorded as in :meth:`messages`.
+        """
         wanted = set(topics)
         if self.complete and not getattr(self, '_index_problem', ''):
             from mcap.reader import make_reader
@@ -1102,7 +1116,8 @@ class BagReader:
         """Messages through the summary's chunk indexes, one chunk at a time, so a corrupt
         chunk is skipped (and recorded) and every other chunk is still read. Log-time order
         across overlapping chunks: a message is released once no unread chunk can hold an
-        earlier one (ties keep file order, as the mcap reader does)."""
+        earlier one (ties keep file order, as the mcap reader does).
+        """
         import heapq
 
         from mcap.reader import make_reader
@@ -1174,7 +1189,8 @@ class BagReader:
 
     def validate_crcs(self):
         """Scan the whole file checking chunk and data-section CRCs; returns messages counted.
-        Raises :class:`BagReadError` on a mismatch or a torn record."""
+        Raises :class:`BagReadError` on a mismatch or a torn record.
+        """
         n = 0
         for rec, prob in self._scan(validate_crcs=True):
             if rec is None:

@@ -71,7 +71,8 @@ class MissionError(SystemFileError):
 
 def measured_value(kind, state):
     """The measured ``kind`` of an ``OdometryState`` (convert.parse_odometry): depth = z [m],
-    speed = surge u [m/s], heading = yaw ψ [rad]."""
+    speed = surge u [m/s], heading = yaw ψ [rad].
+    """
     if kind == 'depth':
         return float(state.position[2])
     if kind == 'speed':

@@ -188,7 +188,8 @@ def fill_message(msg, values):
 
 def value_to_plain(value, truncate_length=None):
     """A field value (message, array, scalar) as plain Python data, arrays and strings cut
-    after ``truncate_length`` with ``'...'``."""
+    after ``truncate_length`` with ``'...'``.
+    """
     if is_message(value):
         return message_to_plain(value, truncate_length)
     if hasattr(value, 'tolist') and not isinstance(value, (bytes, str)):  # numpy

@@ -203,7 +203,8 @@ class Orchestrator:
     def _carried_setpoints(self, child):
         """``argv`` of a respawn: the controllers start with the setpoints they last reported
         active (parameter ``setpoint``, in a parameter file of their fully qualified names); the
-        one-shot ``auv setpoint`` that sent them has exited, its latched sample with it."""
+        one-shot ``auv setpoint`` that sent them has exited, its latched sample with it.
+        """
         spec = child.spec
         argv = list(spec.argv)
         if self.monitor is None or not child.respawns:
@@ -444,7 +445,8 @@ class Orchestrator:
         every node to start is found or :data:`CLASH_GATHER_MAX_S` has passed, so the refusal
         names them all. (A refusal after a pause for a partial clash -- a node started by hand --
         costs nothing; a settle time after the last new one did miss nodes on a loaded machine.)
-        The recorder is left out: it is ``/recorder`` whatever the vehicle namespace."""
+        The recorder is left out: it is ``/recorder`` whatever the vehicle namespace.
+        """
         if self.monitor is None or self.graph_check_s <= 0:
             return []
         wanted = {t.fqn for c in self.children if c.spec.kind != 'recorder'

@@ -38,7 +38,8 @@ _BUILTIN = [('use_sim_time', False, 'use /clock as the node clock', None, None, 
 
 def declarations(package, executable):
     """``{name: row}`` of a project node's parameters, or None for a node this does not know
-    (its parameters are then left to the node)."""
+    (its parameters are then left to the node).
+    """
     if (package, executable) == ('auv_model', 'plant'):
         from auv_model.parameters import PLANT_PARAMETERS
         rows = PLANT_PARAMETERS
@@ -56,7 +57,8 @@ def loop_executables():
 
 def _file_values(params_files, node_name):
     """Parameters of ``node_name`` in ROS parameter files (``/**`` and the node's own section),
-    flattened with dots; unreadable files are skipped (the node reports them itself)."""
+    flattened with dots; unreadable files are skipped (the node reports them itself).
+    """
     import yaml
 
     from auv_msgs_py.yaml_numbers import safe_load
@@ -83,7 +85,8 @@ def _file_values(params_files, node_name):
 def check_node(package, executable, node_name, given, params_files=(), wildcard=()):
     """Problems ``[(parameter, message)]`` of the parameters ``given`` ({name: value}) to one
     node; names in ``wildcard`` came from ``*.name`` and may be undeclared (rclpy ignores an
-    override nobody declares). Empty for a node :func:`declarations` does not know."""
+    override nobody declares). Empty for a node :func:`declarations` does not know.
+    """
     table = declarations(package, executable)
     if table is None:
         return []

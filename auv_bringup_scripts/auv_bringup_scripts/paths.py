@@ -144,7 +144,8 @@ def _source_share(package):
 
 def ros_packages():
     """``{package: [executable, ...]}`` of every installed ROS package that has executables:
-    those of the ament index (``lib/<pkg>/``) and the console_scripts of pip-installed ones."""
+    those of the ament index (``lib/<pkg>/``) and the console_scripts of pip-installed ones.
+    """
     out = {}
     for package, prefix in ament_packages().items():
         exes = _ament_executables(package, prefix)
@@ -231,7 +232,8 @@ def share_dir(package):
 def output_problem(path, overwrite=False):
     """Why ``path`` cannot be written as a new output file, or None: checked before a run starts
     (``auv sim -o``/``--plot``, ``auv report``, ``auv bag repair``), so a long run never ends in
-    an error about a file it could have refused at once."""
+    an error about a file it could have refused at once.
+    """
     if os.path.isdir(path):
         return f'{path}: is a directory'
     if os.path.lexists(path) and not overwrite:

@@ -546,7 +546,8 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
 
 def _check_parameters(ck, entries, overrides):
     """The file's ``parameters:`` and the ``--set`` overrides of every node, checked against the
-    node's declared parameters (:mod:`auv_bringup_scripts.param_check`) before anything runs."""
+    node's declared parameters (:mod:`auv_bringup_scripts.param_check`) before anything runs.
+    """
     from auv_bringup_scripts import param_check
     for entry in entries:
         given, origin, wildcard = {}, {}, set()
@@ -900,7 +901,8 @@ def _mission_spec(ck, conf, mission, ns, label, resolver, exit_when_done, defaul
 
 def _foxglove_conf(ck, system, port, host):
     """The ``foxglove`` key merged with ``--foxglove [PORT]`` / ``--foxglove-host``; ``None`` if
-    the live view is off."""
+    the live view is off.
+    """
     from auv_bringup_scripts.foxglove_bridge import DEFAULT_HOST, DEFAULT_PORT
     conf = {'package': 'auv_bringup_scripts', 'executable': 'foxglove_bridge',
             'port': DEFAULT_PORT, 'host': DEFAULT_HOST, 'enabled': False,
@@ -928,7 +930,8 @@ def _foxglove_conf(ck, system, port, host):
 
 def _foxglove_spec(ck, conf, resolver, defaults):
     """The live-view bridge: optional (never required, never respawned: a viewer that cannot
-    start, e.g. on a port in use, must not stop the vehicle), started after the vehicle nodes."""
+    start, e.g. on a port in use, must not stop the vehicle), started after the vehicle nodes.
+    """
     try:
         prefix = _own_node(resolver, conf['package'], conf['executable'])
     except LookupError as e:

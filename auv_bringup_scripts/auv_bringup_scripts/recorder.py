@@ -116,7 +116,8 @@ def match_qos(publishers):
 
 def offered_specs(name, publishers):
     """The QosSpec list for the channel metadata (one per publisher). Discovery reports no history
-    depth (``unknown``/0), so the depth is the contract's for contract topics, else 10."""
+    depth (``unknown``/0), so the depth is the contract's for contract topics, else 10.
+    """
     try:
         depth = qos_mod.qos_for_topic(name).depth
     except KeyError:
@@ -127,7 +128,8 @@ def offered_specs(name, publishers):
 def run_from_args(args, ros_args=(), label='recorder'):
     """Validate parsed ``add_record_arguments`` options and record; the exit code (2 if invalid).
 
-    Shared by the ``recorder`` node entry point and ``auv bag record``."""
+    Shared by the ``recorder`` node entry point and ``auv bag record``.
+    """
     config = config_from_args(args)
     problems = validate_config(config)
     if problems:

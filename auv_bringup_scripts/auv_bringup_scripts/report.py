@@ -86,7 +86,8 @@ def disturbance_label(labels):
     """Index of the total-disturbance estimate among debug labels, or None.
 
     Prefers ``eso_z3`` (auv_adrc_controller's layout), then any label naming z3 or a
-    disturbance; labels are matched case-insensitively."""
+    disturbance; labels are matched case-insensitively.
+    """
     low = [lb.strip().lower() for lb in labels]
     for want in ('eso_z3', 'z3'):
         if want in low:
@@ -133,7 +134,8 @@ def _kind(key):
 def _decode_arrays(kind, arrays):
     """The fields of every message of a :class:`~auv_bringup_scripts.mcap_io.MessageArrays`
     piece, read at once (:mod:`auv_bringup_scripts.cdr`'s vectorised readers); the stamp is
-    None for unstamped types."""
+    None for unstamped types.
+    """
     if kind == 'odometry':
         return cdr.read_odometries(arrays)
     if kind == 'joints':
@@ -145,7 +147,8 @@ def _decode_arrays(kind, arrays):
 
 def _decode_message(kind, data):
     """The same fields as :func:`_decode_arrays` of one message, with the per-message readers:
-    the reference the vectorised path is checked against (``load_run(reference=True)``)."""
+    the reference the vectorised path is checked against (``load_run(reference=True)``).
+    """
     if kind == 'odometry':
         stamp, (x, y, z), (qw, qx, qy, qz), u = cdr.read_odometry(data)
         return {'stamp': stamp, 'x': x, 'y': y, 'z': z, 'qw': qw, 'qx': qx, 'qy': qy, 'qz': qz,
@@ -164,7 +167,8 @@ def _decode_message(kind, data):
 
 def _merge(kind, pieces):
     """One table of a series from its decoded pieces [(log times, fields)] in file order,
-    sorted stably by log time (the order of :meth:`BagReader.messages`)."""
+    sorted stably by log time (the order of :meth:`BagReader.messages`).
+    """
     log = np.concatenate([lt for lt, _f in pieces])
     order = np.argsort(log, kind='stable')
     out = {'log': log[order]}
@@ -213,7 +217,8 @@ def _read_series(path, reader, want):
 
 def _read_series_reference(path, reader, want):
     """:func:`_read_series` message by message (:meth:`BagReader.messages` and the per-message
-    CDR readers): the straightforward reference of the equivalence test."""
+    CDR readers): the straightforward reference of the equivalence test.
+    """
     by_topic = {v: k for k, v in want.items()}
     rows = {}
     for m in reader.messages(topics=list(want.values())):
@@ -260,7 +265,8 @@ def _check_time_base(path, offsets):
     ones, whose sample time is the log time). Within one clock every topic's median offset is
     about 0; a recorder on the wall clock that recorded publishers on ``/clock`` (``auv bag play
     --clock`` or ``bringup --sim-time`` in another shell) logs wall time beside simulation
-    stamps, and a report on that mix spans 1.8e9 s with every error integral 0."""
+    stamps, and a report on that mix spans 1.8e9 s with every error integral 0.
+    """
     med = {t: float(np.median(v)) * 1e-9 for t, v in offsets.items()}
     if max(med.values()) - min(med.values()) <= MIXED_TIME_BASE_S:
         return
@@ -283,7 +289,8 @@ def load_run(path, namespace=None, reader=None, reference=False):
     bag loads in about a second. ``reader``: a :class:`BagReader` of ``path`` already
     opened (its summary is then not read twice). ``reference=True`` reads message by message
     instead (:func:`_read_series_reference`): the same :class:`RunData`, slowly; the tests
-    check the two agree."""
+    check the two agree.
+    """
     reader = BagReader(path) if reader is None else reader
     summ = reader.summary()
     if summ.damaged:  # a hole in the middle of the run: metrics across it would be wrong
@@ -370,7 +377,8 @@ def run_from_sim(res, path=''):
     """The :class:`RunData` of an ``auv sim`` run (:class:`auv_bringup_scripts.sim.SimResult`),
     as a recording of it would load: ground truth at every control period, each setpoint as its
     changes, the applied actuators and the controllers' commands; no measured odometry and no
-    ESO debug (the result does not hold them). ``path`` names the run in the figure title."""
+    ESO debug (the result does not hold them). ``path`` names the run in the figure title.
+    """
     from auv_bringup_scripts.sim import JOINT
     t = np.asarray(res.t, dtype=float)
     gt = {'t': t, 'x': res.position[:, 0], 'y': res.position[:, 1], 'depth': res.position[:, 2],
@@ -395,7 +403,8 @@ def _ref(run, key):
 
 def compute_metrics(run, band_pct=2.0):
     """{'depth': {...}, 'speed': {...}, 'heading': {...}, 'stern_plane': {...}, 'rudder': {...},
-    'propeller': {...}} from the ground truth and the actuator states (commands if no state)."""
+    'propeller': {...}} from the ground truth and the actuator states (commands if no state).
+    """
     from auv_model.params import Remus100Params
     out = {}
     t = run.gt['t']
@@ -433,7 +442,8 @@ def step_metrics(run, band_pct=2.0):
     """Metrics of every setpoint change of every loop (ground truth), in time order per loop:
     dicts with loop, step (1-based), t_step [s], start and ref (setpoint before / after; the
     first step starts from the value at its time), rise_s (10-90 %), overshoot_pct, settling_s
-    (nan if not settled before the next step), iae over the step's window; headings in rad."""
+    (nan if not settled before the next step), iae over the step's window; headings in rad.
+    """
     rows = []
     t = run.gt['t']
     for key, spec in REGISTRY.items():
@@ -539,7 +549,8 @@ _NON_FINITE_CELL = re.compile(r'(?<![^,\n])-?(?:nan|inf)(?![^,\r])')
 
 def write_csv(run, path):
     """The :func:`csv_columns` as CSV (``%.9g``, empty cell = not defined), formatted a row at a
-    time by numpy."""
+    time by numpy.
+    """
     cols = csv_columns(run)
     names = list(cols)
     table = np.column_stack([np.asarray(cols[n], dtype=float) for n in names])
@@ -562,7 +573,8 @@ def track_distance(run):
 
 def run_labels(paths, labels=None):
     """Legend names of the runs: ``labels`` if given (one per path), else each file's name
-    without its extension (the whole path where two names would be the same)."""
+    without its extension (the whole path where two names would be the same).
+    """
     import os
     if labels:
         if len(labels) != len(paths):
@@ -575,7 +587,8 @@ def run_labels(paths, labels=None):
 
 def multi_metrics_rows(items):
     """Table rows of several runs, ``items`` = [(label, mets)]: each metrics row of
-    :func:`metrics_rows` once per run, with a leading run column; header rows keep their place."""
+    :func:`metrics_rows` once per run, with a leading run column; header rows keep their place.
+    """
     per_run = [(label, metrics_rows(m)) for label, m in items]
     base = per_run[0][1]
     rows = []
@@ -608,7 +621,8 @@ def plot_runs(items, path, title=None):
 def report_figure(items, title=None):
     """The matplotlib figure of :func:`plot_runs`. One run: ground truth, measurement and
     commands in fixed colours; several: one colour per run (ground truth and applied actuator),
-    a legend naming each run and a metrics table with a row per run and loop."""
+    a legend naming each run and a metrics table with a row per run and loop.
+    """
     import matplotlib
     matplotlib.use('Agg', force=True)
     import matplotlib.pyplot as plt

@@ -110,7 +110,8 @@ class SetpointLink:
 
     def outcome(self, timeout):
         """Where the last sent value stands; ``failed`` once ``timeout`` s passed without an
-        answer (counted from the send, or from the controller's appearance if it came later)."""
+        answer (counted from the send, or from the controller's appearance if it came later).
+        """
         if self.value is None:
             return Outcome('pending')
         if self.active is not None and self.active == self.value:
@@ -159,7 +160,8 @@ class SetpointLink:
 
 class SetpointLinks:
     """The links of several loops of one vehicle (the node's namespace), sharing one /diagnostics
-    subscription."""
+    subscription.
+    """
 
     def __init__(self, node, kinds, fmt):
         from diagnostic_msgs.msg import DiagnosticArray

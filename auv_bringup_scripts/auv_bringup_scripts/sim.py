@@ -250,7 +250,8 @@ class SimResult:
 
     def metrics(self):
         """Per-loop tracking metrics, settling band from the loop registry, and per-actuator effort
-        (:func:`auv_adrc_controller.metrics.actuator_metrics`), the functions of ``auv report``."""
+        (:func:`auv_adrc_controller.metrics.actuator_metrics`), the functions of ``auv report``.
+        """
         from auv_adrc_controller import metrics as M
         from auv_model.params import Remus100Params
         out = {}
@@ -273,7 +274,8 @@ class SimResult:
 
 def measured(res, kind):
     """The ground-truth value loop ``kind`` controls in a :class:`SimResult`: depth [m], surge
-    speed [m/s] or heading [rad]."""
+    speed [m/s] or heading [rad].
+    """
     if kind == 'depth':
         return res.position[:, 2]
     if kind == 'speed':
@@ -304,7 +306,8 @@ def initial_state(scn):
 
 def environment(scn, mean=None):
     """``(CurrentModel, SensorNoise or None)`` of a scenario; ``mean`` replaces its mean
-    current."""
+    current.
+    """
     from auv_model.environment import CurrentModel, SensorNoise
     cur, noi = scn.current, scn.noise
     if mean is None:
@@ -411,7 +414,8 @@ def result(scn, trace):
 
 def signals(res):
     """The recorded signals of a :class:`SimResult` by name (``position.depth``, ``command.speed``,
-    ``actuator.rudder``, ...), each an (N,) array."""
+    ``actuator.rudder``, ...), each an (N,) array.
+    """
     out = {'t': res.t}
     for name, arr, cols in (('position', res.position, ('north', 'east', 'depth')),
                             ('euler', res.euler, ('phi', 'theta', 'psi')),
@@ -446,7 +450,8 @@ def compare(scn, overrides=None):
 
 class _Recorder:
     """Writes a run with the ROS recorder's layout (topics and types of DESIGN.md; frames and
-    odom covariance as the plant node in the root namespace publishes them)."""
+    odom covariance as the plant node in the root namespace publishes them).
+    """
 
     def __init__(self, path, overwrite, loops, noise=None):
         from auv_bringup_scripts.mcap_io import BagWriter

@@ -147,7 +147,8 @@ _DIST_COLUMNS = (('iae', 'IAE', {'depth': 'm s', 'speed': 'm', 'heading': 'rad s
 
 def _box_panel(ax, names, samples):
     """Box plot (whiskers 1.5 IQR) of each family's finite values, every value as a dot; the
-    tick label counts the values that are not finite (a run that never settled)."""
+    tick label counts the values that are not finite (a run that never settled).
+    """
     rng = np.random.default_rng(0)  # dot jitter only
     ticks = []
     for i, (name, vals) in enumerate(zip(names, samples), start=1):

@@ -138,14 +138,16 @@ def run_scenario(scn, overrides, backend=DEFAULT_BACKEND):
 
 def environment_of(scenario):
     """The disturbance part of a scenario (a ``sim.Scenario``) that :func:`tune_loop` can add to
-    its tuning scenarios: ``{'noise', 'seed', 'current'}`` with the Gauss-Markov current only."""
+    its tuning scenarios: ``{'noise', 'seed', 'current'}`` with the Gauss-Markov current only.
+    """
     gm = {k: v for k, v in scenario.current.items() if k in ('gm_sigma', 'gm_tau')}
     return {'noise': dict(scenario.noise), 'seed': scenario.seed, 'current': gm}
 
 
 def tuning_scenario(kind, scenario=None, environment=None):
     """The validated tuning scenario of loop ``kind`` (or ``scenario``, a scenario dict), with the
-    ``environment`` of :func:`environment_of` added."""
+    ``environment`` of :func:`environment_of` added.
+    """
     from auv_bringup_scripts import sim
     d = dict(TUNING_SCENARIOS[kind] if scenario is None else scenario)
     if environment:

@@ -204,7 +204,8 @@ class SensorNoise:
     def offsets(self, bias, rng, n):
         """Measurement errors of ``n`` samples: array (n, 12), columns :data:`MEAS_CHANNELS`
         (position north/east/depth [m], Euler angles [rad], body velocity [m/s], rates [rad/s]),
-        each bias + std * N(0, 1); draws ``12 n`` standard normals from ``rng``."""
+        each bias + std * N(0, 1); draws ``12 n`` standard normals from ``rng``.
+        """
         std = np.concatenate([[self.position_std, self.position_std, self.depth_std],
                               self.attitude_std, self.velocity_std, self.rate_std])
         off = np.concatenate([[0.0, 0.0, bias['depth']], bias['attitude'], bias['velocity'],

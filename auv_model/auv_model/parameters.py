@@ -19,7 +19,8 @@ read one declaration: ``(name, default, description, low, high, read_only)`` wit
 The disturbance -- :data:`DISTURBANCE_PARAMETERS`, the current and the sensor noise -- can change
 while the plant runs (``auv param set /plant current_east 0.3``, a mission's ``plant:`` step):
 :func:`disturbance_change` validates a change against this table and builds the new models, which
-the node hands to :meth:`auv_model.plant.Plant.set_disturbance`."""
+the node hands to :meth:`auv_model.plant.Plant.set_disturbance`.
+"""
 import math
 
 from auv_msgs_py.frames import ALL_JOINTS, FRAME_PARAMETERS
@@ -84,7 +85,8 @@ PLANT_PARAMETERS = [
 def check_plant_values(values):
     """What the plant refuses at start beyond types and ranges, as ``ValueError`` naming the
     parameter: an unknown lockstep joint, an unreadable or invalid vehicle file. Pure, so
-    ``auv bringup`` checks the same before it starts anything."""
+    ``auv bringup`` checks the same before it starts anything.
+    """
     unknown = set(values.get('lockstep_joints', ())) - set(ALL_JOINTS)
     if unknown:
         raise ValueError(f'lockstep_joints: unknown joints {sorted(unknown)}')
@@ -102,7 +104,8 @@ DISTURBANCE_PARAMETERS = ('current_north', 'current_east', 'current_down', 'curr
 
 def disturbance_models(values):
     """``(CurrentModel, SensorNoise or None)`` of the plant parameter values ``values``
-    (``{name: value}`` holding every name of :data:`DISTURBANCE_PARAMETERS`)."""
+    (``{name: value}`` holding every name of :data:`DISTURBANCE_PARAMETERS`).
+    """
     from auv_model.environment import CurrentModel, SensorNoise
     current = CurrentModel(mean=(values['current_north'], values['current_east'],
                                  values['current_down']),
@@ -145,7 +148,8 @@ def disturbance_change(values, changes):
 
 def describe_disturbance(current, noise):
     """One line for the log and /diagnostics: the current's mean (NED), Gauss-Markov part and the
-    noise model (``current`` None: still water)."""
+    noise model (``current`` None: still water).
+    """
     n, e, d = (0.0, 0.0, 0.0) if current is None else (float(x) for x in current.mean)
     text = f'current NED ({n:g}, {e:g}, {d:g}) m/s'
     if current is not None and current.stochastic:

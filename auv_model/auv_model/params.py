@@ -169,7 +169,8 @@ class Remus100Params:
 
     def joint_limit(self, joint):
         """Symmetric limit of actuator ``joint`` (``frames.JOINT_*``): ``fin_max`` [rad] for the
-        fins, ``shaft_speed_max`` [rad/s] for the propeller -- the one place that maps them."""
+        fins, ``shaft_speed_max`` [rad/s] for the propeller -- the one place that maps them.
+        """
         if joint in frames.FIN_JOINTS:
             return self.fin_max
         if joint == frames.JOINT_PROPELLER:

@@ -116,7 +116,8 @@ class PlantRuntime:
 
     def lagging(self, joints, max_lead_ns):
         """Joints (of ``joints``) whose controller has answered before but whose last answer is
-        more than ``max_lead_ns`` behind the current state: stepping on would outrun it."""
+        more than ``max_lead_ns`` behind the current state: stepping on would outrun it.
+        """
         return {j for j in joints if self.answered_ns.get(j) is not None
                 and self.stamp_ns - self.answered_ns[j] > max_lead_ns}
 

@@ -61,7 +61,8 @@ class TraceWriter:
 
 def read_trace(path):
     """(states, commands) of a trace file: ``states`` = [(stamp_ns, mono_ns)] in publish order,
-    ``commands`` = [(stamp_ns, mono_ns)] in arrival order. A torn last line is ignored."""
+    ``commands`` = [(stamp_ns, mono_ns)] in arrival order. A torn last line is ignored.
+    """
     states, commands = [], []
     with open(path) as f:
         for line in f:
@@ -84,14 +85,16 @@ def states_in(states, t0_ns, t1_ns):
 def loop_latencies(states, commands, t0_ns, t1_ns):
     """Loop latency [s] of every command answering a state published in ``[t0_ns, t1_ns]``:
     command arrival minus the publish time of the state whose stamp it carries (what the plant
-    itself measures for its diagnostics)."""
+    itself measures for its diagnostics).
+    """
     sent = dict(states_in(states, t0_ns, t1_ns))
     return [(mono - sent[stamp]) * 1e-9 for stamp, mono in commands if stamp in sent]
 
 
 def latency_summary_ms(latencies_s):
     """``{median, p99, samples}`` in ms of latencies given in s (None when there are none); the
-    statistics the plant's diagnostics report and the benchmarks compute from the trace."""
+    statistics the plant's diagnostics report and the benchmarks compute from the trace.
+    """
     lat = sorted(latencies_s)
     if not lat:
         return {'median': None, 'p99': None, 'samples': 0}

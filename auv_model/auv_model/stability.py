@@ -251,7 +251,8 @@ def _meaning(z):
 
 def stability_rows(params=None, speeds=SPEEDS):
     """Rows ``(u0, mode name, eigenvalue text, meaning)``: conjugate pairs once (``+/-``), the
-    zero eigenvalues of the kinematics as one row ``0 (xN)``."""
+    zero eigenvalues of the kinematics as one row ``0 (xN)``.
+    """
     rows = []
     for u0 in speeds:
         ms = modes(params, u0)

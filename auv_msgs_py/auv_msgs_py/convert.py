@@ -79,7 +79,8 @@ def stamp_to_ns(stamp):
 @dataclass(frozen=True)
 class OdometryState:
     """A parsed Odometry: ``position`` (3,) NED [m], ``quaternion`` (4,) [η ε1 ε2 ε3],
-    ``nu`` (6,) FRD [m/s, rad/s], ``stamp_ns`` [ns]."""
+    ``nu`` (6,) FRD [m/s, rad/s], ``stamp_ns`` [ns].
+    """
 
     stamp_ns: int
     position: np.ndarray
@@ -179,7 +180,8 @@ def parse_odometry(msg, frame_id=WORLD_FRAME, child_frame_id=None):
 def build_transform(position, quaternion, stamp_ns, frame_id, child_frame_id):
     """``geometry_msgs/TransformStamped`` of the pose of ``child_frame_id`` in ``frame_id`` (as
     ``/tf`` carries it: the translation and rotation that map child-frame coordinates into the
-    parent frame, the same quantities as the Odometry pose)."""
+    parent frame, the same quantities as the Odometry pose).
+    """
     from geometry_msgs.msg import TransformStamped
     t = TransformStamped()
     _set_stamped_pose(t, t.transform.translation, t.transform.rotation, position, quaternion,
@@ -190,7 +192,8 @@ def build_transform(position, quaternion, stamp_ns, frame_id, child_frame_id):
 def odometry_to_enu(msg):
     """The REP-103 view of a ``world_ned``/FRD Odometry: ``world_enu`` / ``<ns>/base_link`` (FLU),
     position, attitude, body twist and both covariances converted by :mod:`auv_msgs_py.frames`
-    (stamp kept). The input is validated as :func:`parse_odometry` does."""
+    (stamp kept). The input is validated as :func:`parse_odometry` does.
+    """
     s = parse_odometry(msg, msg.header.frame_id or WORLD_FRAME, msg.child_frame_id)
     child = msg.child_frame_id or BODY_FRAME
     if child.endswith(BODY_FRAME):
@@ -209,7 +212,8 @@ def _is_velocity_joint(name):
 
 def build_joint_command(joint, value, stamp_ns):
     """``sensor_msgs/JointState`` commanding one joint: a fin angle [rad] or the propeller
-    shaft speed [rad/s]."""
+    shaft speed [rad/s].
+    """
     if joint not in frames.ALL_JOINTS:
         raise ValidationError('joint', joint, f'not one of {", ".join(frames.ALL_JOINTS)}')
     x = check_finite(joint, value)
@@ -226,7 +230,8 @@ def build_joint_command(joint, value, stamp_ns):
 def build_joint_state(values, stamp_ns, rates=None):
     """``sensor_msgs/JointState`` of several joints (``{name: value}``), as the plant publishes
     ``actuators/state``: ``position`` holds the fin angles (0 for the propeller), ``velocity`` the
-    fin rates from ``rates`` (0 if not given) and the propeller shaft speed."""
+    fin rates from ``rates`` (0 if not given) and the propeller shaft speed.
+    """
     rates = rates or {}
     msg = JointState()
     msg.header.stamp = ns_to_stamp(stamp_ns)

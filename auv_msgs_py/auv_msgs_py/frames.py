@@ -122,7 +122,8 @@ def quaternion_to_euler(q):
 
 def wrap_angle(angle):
     """Smallest signed angle: map ``angle`` [rad] to [-π, π) (Fossen's ``ssa``); scalars in,
-    floats out (fast path for the controllers), arrays in, arrays out."""
+    floats out (fast path for the controllers), arrays in, arrays out.
+    """
     if isinstance(angle, (float, int)):
         return (angle + math.pi) % (2.0 * math.pi) - math.pi
     return np.mod(np.add(angle, math.pi), 2.0 * math.pi) - math.pi
@@ -157,7 +158,8 @@ FRAME_PARAMETERS = [
 def resolve_frames(frame_id, child_frame_id, namespace):
     """``(frame_id, child_frame_id)`` of the :data:`FRAME_PARAMETERS` values of a node in
     ``namespace``: an empty child frame becomes :func:`vehicle_frame` of the namespace. Frame ids
-    with a leading slash or whitespace are refused (``ValueError``: tf2 rejects them)."""
+    with a leading slash or whitespace are refused (``ValueError``: tf2 rejects them).
+    """
     child = child_frame_id or vehicle_frame(namespace)
     for name, value in (('frame_id', frame_id), ('child_frame_id', child)):
         if not value or value.startswith('/') or value != value.strip() or ' ' in value:
@@ -199,7 +201,8 @@ def frd_to_flu_vector(v_frd):
 def quaternion_multiply(a, b):
     """Hamilton product ``a ⊗ b`` of scalar-first quaternions (Solà 2017, arXiv:1711.02508,
     Sec. 1.2.2 "quaternion product", written scalar first as Fossen 2021, Sec. 2.2.2):
-    the rotation ``b`` followed, in the outer frame, by ``a``."""
+    the rotation ``b`` followed, in the outer frame, by ``a``.
+    """
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     eta_a, eps_a = a[..., 0], a[..., 1:]
     eta_b, eps_b = b[..., 0], b[..., 1:]
@@ -232,13 +235,15 @@ def ned_to_enu_pose_covariance(cov):
     """Pose covariance (6x6 or 36, row-major, [x y z rx ry rz]) of ``world_ned``/FRD seen in the
     ENU view: positions swap as the axes do; the attitude errors (roll, pitch, yaw) become
     (roll, -pitch, -yaw) in the FLU/ENU Euler angles (ψ_enu = π/2 - ψ, θ_flu = -θ), so
-    Σ' = T Σ Tᵀ with T = blockdiag(NED->ENU, FRD->FLU). Returns a (6, 6) array."""
+    Σ' = T Σ Tᵀ with T = blockdiag(NED->ENU, FRD->FLU). Returns a (6, 6) array.
+    """
     return _transform_covariance(cov, _NED_ENU, _FRD_FLU)
 
 
 def frd_to_flu_twist_covariance(cov):
     """Twist covariance (body frame, [u v w p q r]) from FRD to FLU: Σ' = T Σ Tᵀ with
-    T = blockdiag(FRD->FLU, FRD->FLU). Returns a (6, 6) array."""
+    T = blockdiag(FRD->FLU, FRD->FLU). Returns a (6, 6) array.
+    """
     return _transform_covariance(cov, _FRD_FLU, _FRD_FLU)
 
 

@@ -36,7 +36,8 @@ def _unit(description):
 
 def check_value(row, value):
     """``(value as the node will hold it, problem or None)`` of ``value`` for declaration
-    ``row``."""
+    ``row``.
+    """
     name, default, description, low, high = row[:5]
     if isinstance(default, bool):
         if not isinstance(value, bool):

@@ -40,7 +40,8 @@ __all__ = ['QosSpec', 'STATE', 'COMMAND', 'SETPOINT', 'SETPOINT_SUBSCRIPTIONS', 
 @dataclass(frozen=True)
 class QosSpec:
     """A QoS profile as data. ``reliability``: reliable|best_effort; ``durability``:
-    volatile|transient_local; history is always keep-last ``depth``."""
+    volatile|transient_local; history is always keep-last ``depth``.
+    """
 
     reliability: str
     durability: str

@@ -64,7 +64,8 @@ def active_setpoint_topic(loop):
     """``<loop>_controller/active_setpoint`` (std_msgs/msg/Float64, SI as ``setpoint/<loop>``):
     the setpoint the loop's controller applies, published by that controller on every accepted
     change (latched). ``auv setpoint`` and the mission player succeed only when it reports their
-    value."""
+    value.
+    """
     if loop not in LOOPS:
         raise ValueError(f'unknown loop {loop!r}; expected one of {", ".join(LOOPS)}')
     return f'{loop}_controller/active_setpoint'
@@ -72,7 +73,8 @@ def active_setpoint_topic(loop):
 
 def controller_node(loop, namespace=''):
     """Fully qualified name of the controller node of ``loop`` in ``namespace``
-    (``/auv1/speed_controller``; ``/speed_controller`` in the root namespace)."""
+    (``/auv1/speed_controller``; ``/speed_controller`` in the root namespace).
+    """
     if loop not in LOOPS:
         raise ValueError(f'unknown loop {loop!r}; expected one of {", ".join(LOOPS)}')
     ns = namespace.strip('/')

@@ -82,7 +82,8 @@ class BringupMonitor:
 
     def remember_setpoint(self, spec):
         """Keep the setpoint the controller node ``spec`` reports active (``active_setpoint``,
-        latched), so a respawn can start with it; other nodes are ignored."""
+        latched), so a respawn can start with it; other nodes are ignored.
+        """
         from std_msgs.msg import Float64
 
         from auv_msgs_py import qos, topics

@@ -61,7 +61,8 @@ class PlantLink:
     :meth:`send` queues ``(step label, {name: value})``; :meth:`poll` (every tick) sends the head
     of the queue once the plant's parameter services are up and returns the finished changes as
     ``(label, values, ok, text)``: accepted, refused with the node's reason, or failed after
-    ``timeout`` s without a plant service or without an answer."""
+    ``timeout`` s without a plant service or without an answer.
+    """
 
     def __init__(self, node, timeout):
         from rclpy.parameter_client import AsyncParameterClient
@@ -117,7 +118,8 @@ class PlantLink:
 
 class MissionPlayer(Node):
     """Feeds odom and the clock to a :class:`MissionRunner`, sends what it returns and follows
-    the controllers' confirmations."""
+    the controllers' confirmations.
+    """
 
     def __init__(self, mission, exit_when_done=False, period=0.1,
                  confirm_timeout=CONFIRM_TIMEOUT, **node_kwargs):

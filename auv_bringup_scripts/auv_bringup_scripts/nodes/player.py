@@ -95,7 +95,8 @@ def qos_from_metadata(text):
 
 def plan(log_times, start_ns, offset_s=0.0, rate=1.0):
     """Wall-clock offsets (ns from playback start) of each message; None = skipped (before the
-    start offset). ``log_times`` sorted ascending."""
+    start offset). ``log_times`` sorted ascending.
+    """
     if rate <= 0:
         raise ValueError('rate must be > 0')
     t0 = start_ns + int(offset_s * 1e9)

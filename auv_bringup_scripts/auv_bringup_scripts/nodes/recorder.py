@@ -51,7 +51,8 @@ class _TopicState:
 
 class RecorderNode(Node):
     """Discovers the topics ``config`` asks for and writes every message to ``writer``;
-    ``stop.set()`` on a write error (kept in :attr:`error`)."""
+    ``stop.set()`` on a write error (kept in :attr:`error`).
+    """
 
     def __init__(self, config, writer, stop, context=None, **kwargs):
         super().__init__('recorder', context=context, start_parameter_services=False, **kwargs)
@@ -175,7 +176,8 @@ def run(config, ros_args=(), out=None, stop=None, restore=None):
 
     ``stop``/``restore``: a :class:`~auv_bringup_scripts.recorder.StopFlag` the caller already
     set SIGINT/SIGTERM to, and the handlers to put back at the end; by default they are set
-    here."""
+    here.
+    """
     out = out or sys.stdout
     if stop is None:
         stop = recorder.StopFlag()

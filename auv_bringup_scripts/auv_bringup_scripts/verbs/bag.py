@@ -77,7 +77,8 @@ def main(args):
 def play_with_foxglove(config, args, ros_args):
     """``auv bag play --foxglove [PORT]``: the bridge node beside the player (its own process, in
     this environment and domain); the replay starts once the server is up, and the bridge is
-    stopped after it. Exit code 1 if the bridge cannot serve (e.g. the port is in use)."""
+    stopped after it. Exit code 1 if the bridge cannot serve (e.g. the port is in use).
+    """
     import signal
     import subprocess
     import threading
@@ -143,7 +144,8 @@ def _status(s):
 
 def damage_message(verb, s, consequence):
     """The stderr lines for a file with corrupt chunks: each chunk, then what happens now and
-    how to keep the readable part."""
+    how to keep the readable part.
+    """
     lines = [f'{verb}: {d.describe(s.path)}' for d in s.damaged]
     lines.append(f'{verb}: {consequence}; `auv bag repair {s.path} -o <fixed.mcap>` copies '
                  'every readable message into a new file')

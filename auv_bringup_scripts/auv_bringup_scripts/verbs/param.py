@@ -97,7 +97,8 @@ def format_descriptor(d):
 
 def parse_value(text):
     """A command-line value as YAML (``0.4`` float, ``3`` int, ``true``, ``[1, 2]``), else the
-    text itself, as ``ros2 param set`` reads it."""
+    text itself, as ``ros2 param set`` reads it.
+    """
     import yaml
     try:
         v = yaml.safe_load(text)
@@ -136,7 +137,8 @@ def coerce(value, declared_type, text=None):
 
 def parameter_msg(name, value, declared_type=None):
     """An ``rcl_interfaces/msg/Parameter`` for a Python value (empty lists take the declared
-    array type); ``CliError`` for a value no parameter can hold."""
+    array type); ``CliError`` for a value no parameter can hold.
+    """
     from rclpy.parameter import Parameter
     try:
         if value == [] and declared_type in (5, 6, 7, 8, 9):
@@ -166,7 +168,8 @@ def dump_text(full_name, values):
 
 def _key_matches(key, full_name):
     """Whether a parameter-file node key (``/**``, ``/*/plant``, ``plant``, ``/auv1/plant``)
-    names ``full_name``."""
+    names ``full_name``.
+    """
     key = key if key.startswith('/') else '/' + key
     rx = ''.join('.*' if tok == '**' else '[^/]*' if tok == '*' else re.escape(tok)
                  for tok in re.split(r'(\*\*|\*)', key))
@@ -176,7 +179,8 @@ def _key_matches(key, full_name):
 def parameters_from_file(data, full_name, use_wildcard=True):
     """``{name: value}`` for ``full_name`` from a parsed parameter file (``ros__parameters``
     layout); wildcard sections first, the node's own section overrides them. ``ValueError`` for
-    a file that is not a parameter file or has nothing for this node."""
+    a file that is not a parameter file or has nothing for this node.
+    """
     if not isinstance(data, dict):
         raise ValueError('not a ROS parameter file (expected "/<node>: ros__parameters: ...")')
     wild = [k for k in data if '*' in str(k)]

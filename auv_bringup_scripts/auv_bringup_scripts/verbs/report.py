@@ -62,7 +62,8 @@ def clean_json(obj):
 
 def _load(path, ns):
     """[(namespace, run)] of one bag (every vehicle in it unless ``ns`` names one), or an error
-    message (str) for the user."""
+    message (str) for the user.
+    """
     from auv_bringup_scripts import report
     from auv_bringup_scripts.mcap_io import BagError, BagReader
     try:
@@ -98,7 +99,8 @@ def report_runs(loaded, band, echo=True):
     """Metrics of each run of ``loaded`` = [(label, where, run)], printed unless not ``echo``
     (whole-run table and per-step table; with a ``== label (where) ==`` line when there are
     several runs). Returns
-    ``([(label, run, metrics)], the last run's per-step rows)``."""
+    ``([(label, run, metrics)], the last run's per-step rows)``.
+    """
     from auv_bringup_scripts import report
     items, step_rows = [], []
     for label, where, run in loaded:

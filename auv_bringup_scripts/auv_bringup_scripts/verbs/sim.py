@@ -70,7 +70,8 @@ def _families(text):
 def _loop_assignment(text):
     """``--set LOOP.PARAM:=VALUE`` (or ``=VALUE``; LOOP speed|depth|heading, or the node name
     ``depth_controller`` as ``auv bringup --set`` writes it) -> ``(loop, param, value)``, the
-    parameter checked against the controller's declared loop parameters."""
+    parameter checked against the controller's declared loop parameters.
+    """
     from auv_bringup_scripts.param_check import check_value, LOOP_KINDS
     from auv_adrc_controller.runtime import loop_parameters
     scope, name, value = assignment(text)
@@ -136,7 +137,8 @@ BYTES_PER_SAMPLE = 64 * 8
 
 def memory_problem(scn):
     """Why ``scn`` would not fit in the memory available now, or None. The run keeps every
-    sample in memory; refusing up front beats a MemoryError (or the OOM killer) mid-run."""
+    sample in memory; refusing up front beats a MemoryError (or the OOM killer) mid-run.
+    """
     need = (scn.duration / scn.period + 1) * BYTES_PER_SAMPLE
     try:
         avail = os.sysconf('SC_AVPHYS_PAGES') * os.sysconf('SC_PAGE_SIZE')
@@ -326,7 +328,8 @@ def _compare(sim, scn, overrides, args):
 
 def _monte_carlo_scenarios(sim, scn, n):
     """``n`` variants of ``scn``: random +-30 % hydrodynamic mismatch and a current of up to
-    0.3 m/s from a random direction, drawn from the scenario's seed."""
+    0.3 m/s from a random direction, drawn from the scenario's seed.
+    """
     import numpy as np
     rng = np.random.default_rng(scn.seed)
     out = []

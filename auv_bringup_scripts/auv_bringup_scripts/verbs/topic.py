@@ -53,7 +53,8 @@ DEFAULT_TRUNCATE = 128
 
 class RateStats:
     """Arrival intervals of the last ``window`` messages and their statistics (``ros2 topic
-    hz``: rate = 1 / mean interval; min, max and population std dev of the intervals)."""
+    hz``: rate = 1 / mean interval; min, max and population std dev of the intervals).
+    """
 
     def __init__(self, window=DEFAULT_WINDOW):
         self.intervals = deque(maxlen=window)

@@ -259,7 +259,8 @@ class PlantNode(Node):
         longer in simulated time and exceed its ``state_timeout`` (and this plant's
         ``cmd_timeout``): at 2x, a 0.25 s hiccup already made a loop fail safe. A controller
         silent for ``lockstep_timeout`` [s wall] is reported and no longer waited for until it
-        answers again."""
+        answers again.
+        """
         lead = self.cfg['max_lead']
         late = (self.rt.lagging(self.lockstep_joints, round(lead * 1e9)) - self.given_up
                 if lead > 0 else set())
@@ -353,7 +354,8 @@ class PlantNode(Node):
     def on_set_parameters(self, params):
         """Validate a change of the disturbance parameters and swap the models in (see the
         module docstring); apply a change of :attr:`TIMING_PARAMETERS` (reported on
-        /diagnostics, the values in effect). Other parameters are left to rclpy's own checks."""
+        /diagnostics, the values in effect). Other parameters are left to rclpy's own checks.
+        """
         changes = {p.name: p.value for p in params if p.name in DISTURBANCE_PARAMETERS}
         timing = {p.name: float(p.value) for p in params if p.name in self.TIMING_PARAMETERS}
         if changes:

@@ -76,7 +76,8 @@ def _coerce_integer_override(node, name, default):
 
 def declare_many(node, specs):
     """Declare a list of ``(name, default, description, low, high, read_only)`` tuples; return
-    ``{name: value}``."""
+    ``{name: value}``.
+    """
     out = {}
     for spec in specs:
         name, default, description, *rest = spec
@@ -190,7 +191,8 @@ def takes_message_info(node):
 
     rclpy 7.1.6's EventsExecutor fails on those (``SystemError: null argument to internal
     routine`` at the first message); the controllers' setpoint subscriptions need the info (the
-    DDS identity the setpoint inbox drops the second copy by)."""
+    DDS identity the setpoint inbox drops the second copy by).
+    """
     from rclpy.subscription import Subscription
     return any(getattr(s, '_callback_type', None) == Subscription.CallbackType.WithMessageInfo
                for s in node.subscriptions)
@@ -202,7 +204,8 @@ def make_executor(kind, context, nodes=(), label=None):
     ``events``: rclpy's C++ EventsExecutor (several times less CPU per message than the Python
     executor); ``single``: SingleThreadedExecutor; ``auto``: events unless a node has a
     message-info callback (see :func:`takes_message_info`). ``events`` falls back to single, with
-    a line on stderr, when the EventsExecutor is missing or cannot serve one of ``nodes``."""
+    a line on stderr, when the EventsExecutor is missing or cannot serve one of ``nodes``.
+    """
     from rclpy.executors import SingleThreadedExecutor
     if kind in ('events', 'auto'):
         blocked = [n.get_fully_qualified_name() for n in nodes if takes_message_info(n)]
