@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""ADRC library, PID baseline, loop designs and controller nodes.
+"""
+ADRC library, PID baseline, loop designs and controller nodes.
 
 Tracking differentiators (incl. the improved hybrid TD), ESOs, NLSEF; the PID baseline; the
 speed/depth/heading loop designs and their controller nodes.

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Composed ADRC: tracking differentiator + extended state observer + state-error feedback.
+"""
+Composed ADRC: tracking differentiator + extended state observer + state-error feedback.
 
 One step of :meth:`Adrc.update` (reference sections 3.e, 3.f)::
 
@@ -36,6 +37,7 @@ References
 .. [1] J. Han, "From PID to active disturbance rejection control", IEEE Trans. Ind. Electron.
    56(3), 900-906, 2009.
 .. [2] Z. Gao, "Scaling and bandwidth-parameterization based controller tuning", Proc. ACC 2003.
+
 """
 from __future__ import annotations
 
@@ -58,7 +60,8 @@ DEBUG_LABELS = ('td_x1', 'td_x2', 'eso_z1', 'eso_z2', 'eso_z3', 'u0', 'u')
 @kernel
 def adrc_control(order, law, g1, g2, g3, alpha1, alpha2, delta, v1, v2, z, zo, b0, u_prev,
                  rate_limit, dt, u_min, u_max):
-    """The ADRC law after the TD and the ESO step (ESO state ``z[zo:]``; Han 2009; Gao 2003);
+    """
+    The ADRC law after the TD and the ESO step (ESO state ``z[zo:]``; Han 2009; Gao 2003);
     returns ``(u0, u)``.
 
     ``u0 = law(v1 - z1, v2 - z2)`` (n = 2), ``law(v1 - z1) + v2`` (n = 1: the TD rate as
@@ -82,7 +85,8 @@ def adrc_control(order, law, g1, g2, g3, alpha1, alpha2, delta, v1, v2, z, zo, b
 
 
 class Adrc:
-    """Active disturbance rejection controller of order 1 or 2.
+    """
+    Active disturbance rejection controller of order 1 or 2.
 
     Parameters
     ----------
@@ -96,6 +100,7 @@ class Adrc:
         Output limits (``u_min < u_max``).
     rate_limit : float, optional
         Maximum ``|du/dt|`` (> 0) in output unit per second; ``None`` for no limit.
+
     """
 
     def __init__(self, eso: _EsoBase, law, td: Optional[TrackingDifferentiator] = None,
@@ -140,7 +145,8 @@ class Adrc:
         self.v2 = ydot
 
     def update(self, ref: float, y: float, dt: float, y_rate: Optional[float] = None) -> float:
-        """One step: reference ``ref``, measurement ``y``, time step ``dt`` [s]; return ``u``.
+        """
+        One step: reference ``ref``, measurement ``y``, time step ``dt`` [s]; return ``u``.
 
         ``y_rate`` (the measured ``y'``) is used by an ESO that takes it
         (:class:`~auv_adrc_controller.eso.RateAidedESO`, which requires it) and ignored otherwise.

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The one closed-loop engine: a plant and the three loops stepped as one lockstep step of the ROS
+"""
+The one closed-loop engine: a plant and the three loops stepped as one lockstep step of the ROS
 graph, with two backends behind one interface.
 
 One step ``k`` (both backends, same order, same arithmetic):
@@ -50,7 +51,8 @@ __all__ = ['Trace', 'run_python', 'run_compiled', 'run_loops', 'run_outage',
 
 @dataclass
 class Trace:
-    """One closed-loop run sampled at every control period (``m`` samples).
+    """
+    One closed-loop run sampled at every control period (``m`` samples).
 
     Loop columns (``setpoint``, ``command``, ``actuator``) are in :data:`auv_msgs_py.loops.LOOPS`
     order; ``actuator`` is the applied value of each loop's joint (``LOOP_JOINT``).
@@ -68,7 +70,8 @@ class Trace:
 
 
 def run_python(prt, runtimes, schedule, n, on_sample=None, progress=None, changes=()):
-    """Step ``prt`` (a ``PlantRuntime``) with ``runtimes`` (loop -> ``LoopRuntime``) for ``n``
+    """
+    Step ``prt`` (a ``PlantRuntime``) with ``runtimes`` (loop -> ``LoopRuntime``) for ``n``
     samples; ``schedule`` is a time-sorted list of ``(t, {loop: value})``; ``changes`` a
     time-sorted list of ``(t, mean NED current [m/s])``, applied at the first sample at or after
     ``t`` through :meth:`auv_model.plant.Plant.set_disturbance` (the Gauss-Markov part goes on).
@@ -136,7 +139,8 @@ def run_python(prt, runtimes, schedule, n, on_sample=None, progress=None, change
 
 def run_loops(loops, initial, duration, setpoints, period=0.01, dt=0.005, params=None,
               held=None, seed=0):
-    """Loop studies and tests: the readable ``loops`` (loop -> built loop object) on a noise-free
+    """
+    Loop studies and tests: the readable ``loops`` (loop -> built loop object) on a noise-free
     plant from the ``VehicleState`` ``initial``, with ``setpoints`` (loop -> value) from t = 0,
     through :func:`run_python`; returns the :class:`Trace`.
 
@@ -157,7 +161,8 @@ def run_loops(loops, initial, duration, setpoints, period=0.01, dt=0.005, params
 
 def run_outage(loops, initial, actuators, setpoints, lost, last_command, outage, after,
                period=0.01, dt=0.005, cmd_timeout=0.5, params=None):
-    """Fault study: the controller of loop ``lost`` dies at t = 0 and a fresh one takes over
+    """
+    Fault study: the controller of loop ``lost`` dies at t = 0 and a fresh one takes over
     ``outage`` s later -- what ``auv bringup`` does when a controller is killed and respawned.
 
     The run starts from a logged moment: the noise-free plant at the ``VehicleState``
@@ -204,7 +209,8 @@ def schedule_arrays(schedule):
 
 
 def run_compiled(x0, params, LP, current, errors, dt, period, n, schedule, t0=None):
-    """The compiled backend of :func:`run_python`.
+    """
+    The compiled backend of :func:`run_python`.
 
     ``x0`` (13,) initial state vector, ``params`` the simulated vehicle (``Remus100Params``),
     ``LP`` (3, NPL) loops packed by :func:`auv_adrc_controller.fast.compile_loop` in ``LOOPS``

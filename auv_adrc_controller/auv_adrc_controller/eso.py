@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Extended state observers (ESO): linear (bandwidth-parameterised, exact ZOH), Han's NLESO and
+"""
+Extended state observers (ESO): linear (bandwidth-parameterised, exact ZOH), Han's NLESO and
 the rate-aided linear ESO that also uses a measured rate (:class:`RateAidedESO`).
 
 The plant is written as ``y^(n) = f(.) + b0 u`` (n = 1 or 2), where the total disturbance ``f``
@@ -40,6 +41,7 @@ References
    observer means less phase lag and less noise gain).
 .. [5] W. T. Higgins, "A comparison of complementary and Kalman filtering", IEEE Trans. Aerosp.
    Electron. Syst. AES-11(3), 321-325, 1975 (angle from an angle sensor and a rate gyro).
+
 """
 from __future__ import annotations
 
@@ -96,7 +98,8 @@ def eso_reset(z, zo, order, y, ydot, f):
 
 @kernel
 def linear_eso_step(z, zo, M, mo, m, u, y):
-    """Current-observer step of :class:`LinearESO` (Miklosovic et al. 2006; Herbst 2013):
+    """
+    Current-observer step of :class:`LinearESO` (Miklosovic et al. 2006; Herbst 2013):
     ``z(k) = Phi z(k-1) + Gam u(k-1) + L y(k)`` with ``Phi = A_d - L C A_d``,
     ``Gam = B_d - L C B_d``; ``m = n + 1`` states, matrices in ``M[mo:]`` (layout ``M_*``).
     """
@@ -116,7 +119,8 @@ def linear_eso_step(z, zo, M, mo, m, u, y):
 
 @kernel
 def rate_aided_eso_step(z, zo, M, mo, u, y, y_rate):
-    """Current-observer step of :class:`RateAidedESO` (n = 2, 3 states) with the measured angle
+    """
+    Current-observer step of :class:`RateAidedESO` (n = 2, 3 states) with the measured angle
     ``y(k)`` and rate ``y_rate(k)``: ``z(k) = Phi z(k-1) + Gam u(k-1) + L_y y(k) + L_r y_rate(k)``
     (the :func:`linear_eso_step` of the matrices in ``M[mo:]`` plus the rate gain ``M_LR``).
     """
@@ -128,7 +132,8 @@ def rate_aided_eso_step(z, zo, M, mo, u, y, y_rate):
 @kernel
 def nonlinear_eso_step(z, zo, order, b0, beta1, beta2, beta3, alpha1, alpha2, delta, max_h, y,
                        u, h):
-    """Han's NESO of :class:`NonlinearESO` over ``h`` (Han 2009; reference section 3.d), forward
+    """
+    Han's NESO of :class:`NonlinearESO` over ``h`` (Han 2009; reference section 3.d), forward
     Euler sub-steps ``<= max_h``, ``y`` and ``u`` held; with ``e = z1 - y``, n = 2::
 
         z1' = z2 - beta1 e
@@ -176,7 +181,8 @@ class _EsoBase:
         return float(self.z[-1])
 
     def reset(self, y: float = 0.0, ydot: float = 0.0, f: float = 0.0) -> None:
-        """Start at the measurement: ``z1 = y``, ``z2 = ydot`` (n = 2), ``z_last = f``.
+        """
+        Start at the measurement: ``z1 = y``, ``z2 = ydot`` (n = 2), ``z_last = f``.
 
         Starting ``z1`` at the first measurement avoids the peaking kick (reference section 3.g);
         a non-zero ``f`` is used for bumpless transfer (see :meth:`Adrc.reset`).
@@ -192,7 +198,8 @@ class _EsoBase:
 
 
 class LinearESO(_EsoBase):
-    """Linear ESO, bandwidth parameterised (Gao 2003), exact ZOH "current observer" form.
+    """
+    Linear ESO, bandwidth parameterised (Gao 2003), exact ZOH "current observer" form.
 
     For plant order n the continuous model is the chain of n + 1 integrators
     ``A = shift(n + 1)``, ``B = b0 e_n``, ``C = e_1``. With sample time ``T`` the discretisation is
@@ -218,6 +225,7 @@ class LinearESO(_EsoBase):
         Observer bandwidth [rad/s] (> 0).
     b0 : float
         Input gain estimate (finite, non-zero; negative allowed).
+
     """
 
     def __init__(self, order: int, omega_o: float, b0: float) -> None:
@@ -282,7 +290,8 @@ class LinearESO(_EsoBase):
 
 
 class NonlinearESO(_EsoBase):
-    """Han's nonlinear ESO with ``fal`` (Han 2009; reference section 3.d), forward Euler; the
+    """
+    Han's nonlinear ESO with ``fal`` (Han 2009; reference section 3.d), forward Euler; the
     equations are those of its step function :func:`nonlinear_eso_step`.
 
     **Gains.** By default the gains are derived from a bandwidth ``omega_o`` so that inside the
@@ -309,6 +318,7 @@ class NonlinearESO(_EsoBase):
         fal linear-zone half-width, unit of ``y`` (> 0).
     betas : tuple of float, optional
         Explicit gains (length n + 1), overriding the bandwidth rule.
+
     """
 
     def __init__(self, order: int, omega_o: float, b0: float, alpha1: float = 0.5,
@@ -342,7 +352,8 @@ class NonlinearESO(_EsoBase):
 
 
 class RateAidedESO(LinearESO):
-    """Rate-aided linear ESO of a second-order plant ``y'' = f + b0 u``: it uses the measured
+    """
+    Rate-aided linear ESO of a second-order plant ``y'' = f + b0 u``: it uses the measured
     rate ``y_rate`` (the gyro's q for pitch, r for yaw) beside the measured angle ``y``.
 
     **Idea** (the reduced-order ESO, ref. [4]): when ``y'`` is measured, the observer need not
@@ -424,7 +435,8 @@ class RateAidedESO(LinearESO):
 
 
 def make_eso(kind: str, order: int, omega_o: float, b0: float, **kw) -> _EsoBase:
-    """Build an ESO by name (:data:`ESO_KINDS`): ``'linear'``, ``'nonlinear'`` or
+    """
+    Build an ESO by name (:data:`ESO_KINDS`): ``'linear'``, ``'nonlinear'`` or
     ``'rate_aided'`` (order 2).
     """
     if kind in ('linear', 'rate_aided'):

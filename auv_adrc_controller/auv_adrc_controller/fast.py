@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Compiled closed loop (numba): the controllers of :mod:`.loops` plus the plant.
+"""
+Compiled closed loop (numba): the controllers of :mod:`.loops` plus the plant.
 
 The arithmetic of every block is written once, as numba-compiled step functions on explicit
 state next to its readable class (:func:`.td.td_step`, :func:`.eso.linear_eso_step`,
@@ -146,7 +147,8 @@ def _pack_pid(pid, out, off):
 
 
 def compile_loop(kind, loop, dt0=0.01, dt=None):
-    """Packed parameter vector (``NPL``,) of a built readable ``loop`` of ``kind``.
+    """
+    Packed parameter vector (``NPL``,) of a built readable ``loop`` of ``kind``.
 
     ``dt0`` is the step of the first update (``LoopRuntime.nominal_dt``), ``dt`` that of the
     later ones (stamp differences); the ESO matrices are taken for both.
@@ -209,7 +211,8 @@ def _adrc_reset(p, o, s, so, y, u, ydot):
 
 @numba.njit(cache=True, nogil=True)
 def _adrc_update(p, o, s, so, ref, y, dt, mat, y_rate):
-    """Adrc.update(ref, y, dt, y_rate) with the ESO matrix set ``mat`` (0: first step, 1: later);
+    """
+    Adrc.update(ref, y, dt, y_rate) with the ESO matrix set ``mat`` (0: first step, 1: later);
     ``y_rate`` is used by the rate-aided ESO only.
     """
     v1, v2 = td_step(int(p[o + A_TDK]), s[so + S_X1], s[so + S_X2], ref, dt, p[o + A_TDR],
@@ -255,7 +258,8 @@ _ssa = ssa_kernel   # the measured yaw of a noisy sample, wrapped as SensorNoise
 # ---- loops --------------------------------------------------------------------------------
 @numba.njit(cache=True, nogil=True)
 def _loop_reset(p, s, z, th, psi, u, w, q, r, applied):
-    """``LoopRuntime`` reset: the loop restarts at the measured state with the actuator value
+    """
+    ``LoopRuntime`` reset: the loop restarts at the measured state with the actuator value
     actually applied (``applied``: shaft speed for speed; the fin loops reset with it too).
     """
     typ = int(p[L_TYPE])
@@ -315,7 +319,8 @@ def _loop_update(p, s, sp, z, th, psi, u, q, r, dt, mat):
 @numba.njit(cache=True, nogil=True)
 def run_closed_loop(x0, P, VC, dt_plant, substeps, period, period_ns, n, sp_t, sp_loop, sp_val, LP,
                     fin_max, shaft_max, NZ, oX, oC, oA, oS):
-    """The closed loop of ``auv sim``; returns (samples written, stable).
+    """
+    The closed loop of ``auv sim``; returns (samples written, stable).
 
     ``VC`` (m, 3): NED current of each plant step (m = 1: constant); ``NZ`` (n, 12): measurement
     errors of each sample (columns ``auv_model.environment.MEAS_CHANNELS``; 0 rows: none), as

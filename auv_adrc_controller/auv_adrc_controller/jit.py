@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The one compile option of every controller step function.
+"""
+The one compile option of every controller step function.
 
 The blocks' step functions (:mod:`.td`, :mod:`.eso`, :mod:`.laws`, :mod:`.adrc`, :mod:`.pid`)
 are written once, on explicit state, and compiled with :data:`kernel`; the readable classes call

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""State-error feedback laws of ADRC: linear PD (bandwidth) and Han's NLSEF with ``fal``.
+"""
+State-error feedback laws of ADRC: linear PD (bandwidth) and Han's NLSEF with ``fal``.
 
 The ADRC control law is ``u = (u0 - z_last) / b0`` (see :mod:`auv_adrc_controller.adrc`); this
 module computes the virtual control ``u0`` from the errors between the tracking-differentiator
@@ -32,6 +33,7 @@ References
    56(3), 900-906, 2009 (the functions fal and the NLSEF combinations).
 .. [2] Z. Gao, "Scaling and bandwidth-parameterization based controller tuning", Proc. ACC 2003.
 .. [3] Project reference ``auv_adrc_reference.md`` sections 3.d (fal) and 3.e (laws).
+
 """
 from __future__ import annotations
 
@@ -48,7 +50,8 @@ LAW_LINEAR, LAW_NLSEF = 0, 1
 
 @kernel
 def fal(e: float, alpha: float, delta: float) -> float:
-    """Han's power function with a linear zone.
+    """
+    Han's power function with a linear zone.
 
     ``fal(e, a, d) = e / d**(1 - a)`` for ``|e| <= d`` and ``|e|**a * sign(e)`` otherwise
     (Han 2009; reference section 3.d). It is continuous at ``|e| = d``; the linear zone removes the
@@ -66,6 +69,7 @@ def fal(e: float, alpha: float, delta: float) -> float:
     Returns
     -------
     float
+
     """
     ae = abs(e)
     if ae <= delta:
@@ -75,7 +79,8 @@ def fal(e: float, alpha: float, delta: float) -> float:
 
 @kernel
 def law_u0(code, order, g1, g2, g3, alpha1, alpha2, delta, e1, e2, e3):
-    """Virtual control ``u0`` of the law ``code`` for the errors ``e1 = v1 - z1``,
+    """
+    Virtual control ``u0`` of the law ``code`` for the errors ``e1 = v1 - z1``,
     ``e2 = v2 - z2``, ``e3 = -z3``.
 
     ``LAW_LINEAR`` (Gao 2003), gains ``g1 = kp, g2 = kd, g3 = ka``: ``u0 = kp e1`` (n = 1),
@@ -93,7 +98,8 @@ def law_u0(code, order, g1, g2, g3, alpha1, alpha2, delta, e1, e2, e3):
 
 
 class LinearLaw:
-    """Linear state-error feedback parameterised by the controller bandwidth ``omega_c``.
+    """
+    Linear state-error feedback parameterised by the controller bandwidth ``omega_c``.
 
     Parameters
     ----------
@@ -101,6 +107,7 @@ class LinearLaw:
         Closed-loop bandwidth [rad/s] (> 0).
     order : int
         Plant order n (1 or 2). n = 2: ``kp = wc**2``, ``kd = 2 wc``; n = 1: ``kp = wc``.
+
     """
 
     def __init__(self, omega_c: float, order: int = 2) -> None:
@@ -135,7 +142,8 @@ class LinearLaw:
 
 
 class Nlsef:
-    """Han's nonlinear state-error feedback with ``fal``.
+    """
+    Han's nonlinear state-error feedback with ``fal``.
 
     ``u0 = beta1 fal(e1, alpha1, delta) + beta2 fal(e2, alpha2, delta)`` (second order) or
     ``u0 = beta1 fal(e1, alpha1, delta)`` (first order).
@@ -156,6 +164,7 @@ class Nlsef:
     :meth:`from_bandwidth` chooses ``beta_i`` so that inside the linear zone the law equals the
     linear law of bandwidth ``omega_c`` (``beta1 / delta**(1 - alpha1) = kp`` etc.), which makes
     the two families comparable at equal small-signal bandwidth.
+
     """
 
     def __init__(self, beta1: float, beta2: float = 1.0, alpha1: float = 0.75,

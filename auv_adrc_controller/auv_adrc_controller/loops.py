@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""REMUS 100 loop designs: speed, depth and heading, ADRC or PID, built by :func:`make_loop`.
+"""
+REMUS 100 loop designs: speed, depth and heading, ADRC or PID, built by :func:`make_loop`.
 
 Every loop has the same shell::
 
@@ -93,6 +94,7 @@ References
 .. [4] G. Stein, "Respect the unstable", IEEE Control Systems Magazine 23(4), 12-25, 2003;
    K. J. Astrom, R. M. Murray, "Feedback Systems", Princeton University Press, 2008
    (fundamental limitations: right-half-plane poles need a crossover above about 2p).
+
 """
 from __future__ import annotations
 
@@ -131,7 +133,8 @@ def _unstable_rate(A, names, states) -> float:
 
 
 def _nomoto_t(steering) -> float:
-    """Nomoto's first-order time constant ``T = T1 + T2 - T3`` of the sway-yaw model [s].
+    """
+    Nomoto's first-order time constant ``T = T1 + T2 - T3`` of the sway-yaw model [s].
 
     ``r / delta_r = K (1 + T3 s) / ((1 + T1 s)(1 + T2 s))`` from the two-state (v, r) steering
     model; ``T < 0`` when one pole is unstable (a course-unstable vehicle; Fossen 2021, Ch. 7).
@@ -147,7 +150,8 @@ def _nomoto_t(steering) -> float:
 
 
 def default_design(kind: str, u0: float = 1.5, params=None) -> Dict[str, Any]:
-    """Default design numbers of one loop, derived from the decoupled model at ``u0``.
+    """
+    Default design numbers of one loop, derived from the decoupled model at ``u0``.
 
     Returns a flat dict (the keys accepted as ``**overrides`` by :func:`make_loop`).
     """
@@ -218,7 +222,8 @@ def _adrc(order, b0, wc, wo, td, eso, law, u_min, u_max, rate_limit, td_r, td_om
 # ---- loop-level step functions (numba; shared with the compiled loop of :mod:`.fast`) --------
 @kernel
 def depth_rate(u, w, theta):
-    """Depth rate from the body velocities at zero roll: ``z' = -u sin(theta) + w cos(theta)``
+    """
+    Depth rate from the body velocities at zero roll: ``z' = -u sin(theta) + w cos(theta)``
     (Fossen 2021, Eq. 2.40).
     """
     return -u * math.sin(theta) + w * math.cos(theta)
@@ -244,7 +249,8 @@ class _Loop:
         return self.core.debug
 
     def warm(self) -> None:
-        """Run the blocks' compiled step functions once on a copy (compiles them, or loads them
+        """
+        Run the blocks' compiled step functions once on a copy (compiles them, or loads them
         from numba's cache), so a node's first state is not delayed by it.
         """
         import copy
@@ -258,7 +264,8 @@ class _Loop:
 
 
 class SpeedLoop(_Loop):
-    """Surge speed ``u`` [m/s] -> propeller shaft speed [rad/s]; first-order ADRC or PI.
+    """
+    Surge speed ``u`` [m/s] -> propeller shaft speed [rad/s]; first-order ADRC or PI.
 
     ADRC: ``u' = f + b0_speed_shaft n`` (linearised at the trim shaft speed); PI by pole
     placement on ``u' = a u + b n`` (:func:`~auv_adrc_controller.pid.speed_pi_gains`).
@@ -291,7 +298,8 @@ class SpeedLoop(_Loop):
 
 
 class DepthLoop(_Loop):
-    """Depth [m, positive down] -> stern plane [rad]; cascade or single third-order ADRC, or PID.
+    """
+    Depth [m, positive down] -> stern plane [rad]; cascade or single third-order ADRC, or PID.
 
     See the module docstring for the structure choice and its evidence.
     """
@@ -365,7 +373,8 @@ class DepthLoop(_Loop):
 
 
 class HeadingLoop(_Loop):
-    """Heading (yaw) [rad] -> rudder [rad]; second-order ADRC or pole-placement PID, wrapped.
+    """
+    Heading (yaw) [rad] -> rudder [rad]; second-order ADRC or pole-placement PID, wrapped.
 
     The controller works on a continuous (unwrapped) yaw: the measured yaw is unwrapped step by
     step, and the setpoint is moved to the equivalent angle nearest the TD's current output
@@ -413,12 +422,15 @@ _LOOPS = {'speed': SpeedLoop, 'depth': DepthLoop, 'heading': HeadingLoop}
 
 def make_loop(kind: str, controller: str = 'adrc', td: str = 'improved', eso: str = 'linear',
               law: str = 'linear', u0: float = 1.5, params=None, **overrides):
-    """Build a loop design.
+    """
+    Build a loop design.
 
     Parameters
     ----------
     kind : {'speed', 'depth', 'heading'}
+        The loop.
     controller : {'adrc', 'pid'}
+        ADRC or the PID baseline.
     td : {'linear', 'fhan', 'improved'}
         Reference TD (ADRC only).
     eso : {'linear', 'nonlinear', 'rate_aided'}
@@ -427,12 +439,15 @@ def make_loop(kind: str, controller: str = 'adrc', td: str = 'improved', eso: st
         yaw r in heading); the first-order loops (speed, the depth cascade's outer loop) have no
         measured rate of their output's derivative and run the linear ESO.
     law : {'linear', 'nlsef'}
+        ADRC control law: :class:`~auv_adrc_controller.laws.LinearLaw` or
+        :class:`~auv_adrc_controller.laws.Nlsef` (ADRC only).
     u0 : float
         Operating surge speed [m/s] at which b0 and the bandwidths are derived.
     params : auv_model.params.Remus100Params, optional
         Vehicle parameters (published defaults if None).
     **overrides
         Any key of :func:`default_design` for that loop (unknown keys are refused).
+
     """
     if kind not in _LOOPS:
         raise ValueError(f"kind must be 'speed', 'depth' or 'heading', got {kind!r}")
@@ -451,7 +466,8 @@ def make_loop(kind: str, controller: str = 'adrc', td: str = 'improved', eso: st
 
 
 def _simulate(loop_depth, t_end=100.0, z_ref=10.0, dt=0.01, plant_dt=0.005, u0=1.5, params=None):
-    """Depth step on the full plant through the closed-loop engine
+    """
+    Depth step on the full plant through the closed-loop engine
     (:func:`auv_adrc_controller.engine.run_loops`): the depth loop under study and the speed loop
     at ``u0``, rudder at 0; returns rows (t, z, theta, fin command), t = 0 included.
     """
@@ -468,7 +484,8 @@ def _simulate(loop_depth, t_end=100.0, z_ref=10.0, dt=0.01, plant_dt=0.005, u0=1
 
 
 def step_metrics(rows, z_ref=10.0, band=0.1) -> Dict[str, float]:
-    """Metrics of a depth step (rows of :func:`_simulate`) with
+    """
+    Metrics of a depth step (rows of :func:`_simulate`) with
     :func:`auv_adrc_controller.metrics.step_metrics` (overshoot [% of the step], settling time
     into +/- ``band`` [s], nan if never; IAE; ``final_error = z_ref - z``), plus the fin travel
     [rad] and the lowest pitch [rad].

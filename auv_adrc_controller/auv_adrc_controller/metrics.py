@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Control-performance metrics on sampled time series (pure numpy; no ROS, no files).
+"""
+Control-performance metrics on sampled time series (pure numpy; no ROS, no files).
 
 The one metrics module: ``auv report``, ``auv sim`` (both backends), the tuner, the loop studies
 of :mod:`auv_adrc_controller.loops` and the benchmarks use it, so every consumer computes the same
@@ -110,7 +111,8 @@ def itae(t, e, t0=None):
 
 
 def step_metrics(t, y, ref, t_step=None, y0=None, band_pct=2.0, band_abs=0.0, angle=False):
-    """Metrics of the response ``y`` to the reference step at ``t_step`` (default ``t[0]``).
+    """
+    Metrics of the response ``y`` to the reference step at ``t_step`` (default ``t[0]``).
 
     Returns ``dict(iae, itae, ise, overshoot_pct, settling_s, rise_s, final_error, step,
     t_step, duration_s)``. ``y0`` is the starting value (default: ``y`` at ``t_step``); the final
@@ -176,7 +178,8 @@ def steps(t, ref, min_change=1e-9):
 
 
 def per_step_metrics(t, y, ref, band_pct=2.0, band_abs=0.0, angle=False):
-    """:func:`step_metrics` of every setpoint step of a run, each over its own window (from
+    """
+    :func:`step_metrics` of every setpoint step of a run, each over its own window (from
     its change of ``ref`` to the next one), in time order; windows of fewer than two samples
     where ``ref`` and ``y`` are defined are left out. Each dict also holds ``ref``, the
     setpoint of the window.
@@ -199,7 +202,8 @@ def per_step_metrics(t, y, ref, band_pct=2.0, band_abs=0.0, angle=False):
 
 
 def tracking_metrics(t, y, ref, band_pct=2.0, band_abs=0.0, angle=False):
-    """Whole-run metrics of a tracking loop: IAE/ISE over every sample where ``ref`` is defined,
+    """
+    Whole-run metrics of a tracking loop: IAE/ISE over every sample where ``ref`` is defined,
     plus step metrics of the *largest* setpoint step (overshoot, settling, rise).
     """
     t, y, ref = np.asarray(t, float), np.asarray(y, float), np.asarray(ref, float)
@@ -256,7 +260,8 @@ def rate_rms(t, u):
 
 
 def actuator_metrics(t, applied, limit, command=None):
-    """Effort of one actuator (see the module docstring for the meaning of each name).
+    """
+    Effort of one actuator (see the module docstring for the meaning of each name).
 
     ``applied``: the actuator value after servo dynamics sampled at ``t``; ``limit``: its
     symmetric limit (``Remus100Params.joint_limit``); ``command``: the controller's commands (any

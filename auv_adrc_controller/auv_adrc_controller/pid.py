@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""PID baselines: a generic anti-windup PID, the cascaded REMUS depth autopilot, heading, speed.
+"""
+PID baselines: a generic anti-windup PID, the cascaded REMUS depth autopilot, heading, speed.
 
 Generic law (:class:`Pid`), with ``e = ref - y`` (wrapped by :func:`ssa` for angles) and the
 action sign ``s = +1`` or ``-1`` (``s = sign(b0)`` of the loop, so that the gains stay positive)::
@@ -40,6 +41,7 @@ References
 .. [2] T. Prestero, "Verification of a six-degree of freedom simulation model for the REMUS
    autonomous underwater vehicle", MS thesis, MIT/WHOI, 2001 (Ch. 9 depth autopilot).
 .. [3] K. J. Astrom, T. Hagglund, "Advanced PID Control", ISA, 2006 (anti-windup).
+
 """
 from __future__ import annotations
 
@@ -77,7 +79,8 @@ Q_NS = 6
 
 @kernel
 def pid_reset(p, po, s, so, y, has_y, u):
-    """Bumpless reset of the PID with parameters ``p[po:]`` and state ``s[so:]`` (layouts
+    """
+    Bumpless reset of the PID with parameters ``p[po:]`` and state ``s[so:]`` (layouts
     ``P_*``, ``Q_*``): ``u`` clipped to the limits, integrator ``I = sign u`` (so ``ref = y``
     gives ``u`` next), previous measurement ``y`` (``has_y``), filtered rate and error 0.
     """
@@ -92,7 +95,8 @@ def pid_reset(p, po, s, so, y, has_y, u):
 
 @kernel
 def pid_step(p, po, s, so, ref, y, dt, has_rate, y_rate):
-    """One step of the PID law of the module docstring on parameters ``p[po:]`` and state
+    """
+    One step of the PID law of the module docstring on parameters ``p[po:]`` and state
     ``s[so:]``; returns the limited output ``u``.
 
     ``e = ref - y`` (wrapped if ``P_WRAP``), ``y_dot = y_rate`` (``has_rate``) or the filtered
@@ -142,7 +146,8 @@ def pid_step(p, po, s, so, ref, y, dt, has_rate, y_rate):
 
 @kernel
 def ref_filter_step(z_d, z_ref, dt, w_dz):
-    """First-order reference filter of :class:`DepthCascadePid` (Fossen 2021; reference 4.1):
+    """
+    First-order reference filter of :class:`DepthCascadePid` (Fossen 2021; reference 4.1):
     ``z_d(k+1) = exp(-h w_dz) z_d(k) + (1 - exp(-h w_dz)) z_ref``.
     """
     a = math.exp(-dt * w_dz)
@@ -150,7 +155,8 @@ def ref_filter_step(z_d, z_ref, dt, w_dz):
 
 
 class Pid:
-    """PID with derivative on measurement, anti-windup, output and rate limits.
+    """
+    PID with derivative on measurement, anti-windup, output and rate limits.
 
     Parameters
     ----------
@@ -172,6 +178,7 @@ class Pid:
         Time constant [s] (>= 0) of the filtered difference used when no rate is given.
     wrap : bool
         Wrap the error with :func:`ssa` (angles).
+
     """
 
     def __init__(self, kp: float, ki: float = 0.0, kd: float = 0.0,
@@ -227,7 +234,8 @@ class Pid:
 
 
 class DepthCascadePid:
-    """Classical REMUS depth autopilot: outer PI depth -> pitch, inner PID pitch -> stern plane.
+    """
+    Classical REMUS depth autopilot: outer PI depth -> pitch, inner PID pitch -> stern plane.
 
     Reference filter (Fossen 2021; reference section 4.1):
     ``z_d(k+1) = exp(-h w_dz) z_d(k) + (1 - exp(-h w_dz)) z_ref``, started at the current depth.
@@ -252,6 +260,7 @@ class DepthCascadePid:
         ``sign(b0_pitch)``: -1 for Prestero's model (positive stern plane pitches down).
     rate_limit : float, optional
         Stern-plane rate limit [rad/s].
+
     """
 
     def __init__(self, kpz: float = 0.1, tz: float = 100.0, kp_theta: float = 5.0,
@@ -293,7 +302,8 @@ class DepthCascadePid:
 
 def heading_pid_gains(m: float, d: float, omega_n: float,
                       zeta: float = 1.0) -> Tuple[float, float, float]:
-    """PID by pole placement on the Nomoto model ``m r' + d r = delta'`` (Fossen 2021; ref. 4.2).
+    """
+    PID by pole placement on the Nomoto model ``m r' + d r = delta'`` (Fossen 2021; ref. 4.2).
 
     ``Kp = m wn**2``, ``Kd = 2 zeta wn m - d``, ``Ki = (wn / 10) Kp``. ``m = 1/|b0_yaw|`` and
     ``d = m / T`` with Nomoto's first-order time constant ``T`` of the steering model
@@ -311,7 +321,8 @@ def heading_pid_gains(m: float, d: float, omega_n: float,
 
 
 def speed_pi_gains(a: float, b: float, omega: float, zeta: float = 1.0) -> Tuple[float, float]:
-    """PI by pole placement on ``u' = a u + b n`` (a <= 0 damping, b > 0 input gain).
+    """
+    PI by pole placement on ``u' = a u + b n`` (a <= 0 damping, b > 0 input gain).
 
     Closed loop ``s**2 + (b kp - a) s + b ki`` placed at ``s**2 + 2 zeta w s + w**2``:
     ``kp = (2 zeta w + a)/b`` (floored at 0.1 w/b), ``ki = w**2 / b``.

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""A controller node's shell logic, without ROS: setpoint, dt from stamps, failsafe, bumpless
+"""
+A controller node's shell logic, without ROS: setpoint, dt from stamps, failsafe, bumpless
 resume.
 
 The three controller nodes and the headless simulator ``auv sim`` both drive a loop through
@@ -60,7 +61,8 @@ NEUTRAL = 0.0
 
 
 class StateGap(collections.namedtuple('StateGap', 'age from_stamp_ns to_stamp_ns')):
-    """A gap between two states found by :meth:`LoopRuntime.on_state`: ``age`` [s, node clock]
+    """
+    A gap between two states found by :meth:`LoopRuntime.on_state`: ``age`` [s, node clock]
     since the previous state was received, and the stamps [ns] of the states on either side
     (``from_stamp_ns`` None after failsafe).
     """
@@ -82,7 +84,8 @@ def _hold_value(kind, state):
 
 
 class LoopRuntime:
-    """Run one loop (:func:`auv_adrc_controller.loops.make_loop`) on a stream of stamped states.
+    """
+    Run one loop (:func:`auv_adrc_controller.loops.make_loop`) on a stream of stamped states.
 
     Parameters
     ----------
@@ -93,6 +96,7 @@ class LoopRuntime:
         Age of the last state [s] after which the command goes neutral.
     nominal_dt : float
         ``dt`` [s] used for the very first state, which has no predecessor.
+
     """
 
     def __init__(self, kind, loop, state_timeout=0.5, nominal_dt=0.01):
@@ -130,7 +134,8 @@ class LoopRuntime:
     MAX_HELD = 10
 
     def set_applied(self, value, stamp_ns=None):
-        """The actuator value actually applied (``actuators/state``), used to reset the loop
+        """
+        The actuator value actually applied (``actuators/state``), used to reset the loop
         bumplessly -- e.g. a respawned controller takes over from the fin where it is.
 
         With the ``stamp_ns`` of the plant step it belongs to, resets are matched to it (see the
@@ -147,14 +152,16 @@ class LoopRuntime:
             self._release()
 
     def take_answers(self):
-        """``[(stamp_ns, command)]`` of the held steps answered since the last call, in order:
+        """
+        ``[(stamp_ns, command)]`` of the held steps answered since the last call, in order:
         the node publishes them as it would have on their states.
         """
         out, self.answers = self.answers, []
         return out
 
     def applied_for(self, stamp_ns):
-        """The applied value of the plant step stamped ``stamp_ns`` or, lacking it, of the newest
+        """
+        The applied value of the plant step stamped ``stamp_ns`` or, lacking it, of the newest
         earlier step; the latest value of any kind when no stamped one is that old.
         """
         if stamp_ns in self.applied_at:
@@ -163,7 +170,8 @@ class LoopRuntime:
         return earlier[-1] if earlier else self.applied
 
     def _release(self):
-        """Reset at the first held step with the best applied value known for it, then answer
+        """
+        Reset at the first held step with the best applied value known for it, then answer
         every held step in order.
         """
         held, self.pending = self.pending, []
@@ -191,7 +199,8 @@ class LoopRuntime:
             self.needs_reset = False
 
     def on_state(self, stamp_ns, state, now=None):
-        """Run the loop on a state stamped ``stamp_ns`` and received at ``now`` [s].
+        """
+        Run the loop on a state stamped ``stamp_ns`` and received at ``now`` [s].
 
         Returns the actuator command (rad or rad/s). After a gap the watchdog had not reported
         (see :attr:`gap`) the loop is reset exactly as after failsafe.
@@ -247,7 +256,8 @@ class LoopRuntime:
         return self.command
 
     def check_timeout(self, now):
-        """Enter failsafe if the last state is older than ``state_timeout`` at ``now`` [s].
+        """
+        Enter failsafe if the last state is older than ``state_timeout`` at ``now`` [s].
 
         Returns True while in failsafe. Before any state has arrived the loop is also in failsafe
         (there is nothing to control).
@@ -312,7 +322,8 @@ COMMON_PARAMETERS = [
 
 
 def loop_parameters(kind, u0=1.5):
-    """ROS parameter specs ``(name, default, description, low, high, read_only)`` of a loop.
+    """
+    ROS parameter specs ``(name, default, description, low, high, read_only)`` of a loop.
 
     Every numeric key of :func:`auv_adrc_controller.loops.default_design` becomes a float
     parameter whose default ``0.0`` means *derived from the decoupled model at u0* (an explicit
@@ -379,7 +390,8 @@ def family_of(variants):
 
 
 def tuned_overrides(family, kind, path=None):
-    """Flat loop parameters of ``family`` for loop ``kind`` from the tuned-gains file.
+    """
+    Flat loop parameters of ``family`` for loop ``kind`` from the tuned-gains file.
 
     Includes the variant keys, so ``build_loop(kind, tuned_overrides(family, kind))`` builds the
     tuned loop of that family. ``{}`` when the family or loop was not tuned.
@@ -392,7 +404,8 @@ def tuned_overrides(family, kind, path=None):
 
 
 def build_loop(kind, values, tuned=True):
-    """Build a loop from flat parameter ``values`` (as declared by :func:`loop_parameters`).
+    """
+    Build a loop from flat parameter ``values`` (as declared by :func:`loop_parameters`).
 
     A numeric design value left at ``0.0`` takes, in order, the committed tuned default of the
     loop's family (``config/tuned_gains.yaml``, when ``tuned`` and the family was tuned at this

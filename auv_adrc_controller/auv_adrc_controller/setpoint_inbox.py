@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The setpoint side of a controller node as pure logic (no rclpy): duplicates, changes, logging.
+"""
+The setpoint side of a controller node as pure logic (no rclpy): duplicates, changes, logging.
 
 A controller subscribes to ``setpoint/<loop>`` twice (``loop_base``): transient-local, so a
 controller that starts late gets the last setpoint of the project's tools, and volatile, because
@@ -60,7 +61,8 @@ class SetpointInbox:
         self._burst = None       # [first value of the burst, number of changes, start time]
 
     def admit(self, source_ns, seq):
-        """True if the sample with DDS source timestamp ``source_ns`` and publication sequence
+        """
+        True if the sample with DDS source timestamp ``source_ns`` and publication sequence
         number ``seq`` is to be handled; False for the copy of one already handled or a stale one.
         """
         key = (source_ns, seq)
@@ -80,7 +82,8 @@ class SetpointInbox:
         return True
 
     def apply(self, value, now):
-        """Make ``value`` (validated, SI) active at ``now`` [s, steady clock].
+        """
+        Make ``value`` (validated, SI) active at ``now`` [s, steady clock].
 
         Returns ``(changed, lines)``: ``changed`` is False when ``value`` is already active
         (nothing to do, nothing to log); ``lines`` are the ``(level, text)`` to log, ``level``

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Tracking differentiators (TD): linear, Han's time-optimal (fhan) and the improved hybrid TD.
+"""
+Tracking differentiators (TD): linear, Han's time-optimal (fhan) and the improved hybrid TD.
 
 A TD takes a (possibly noisy, possibly discontinuous) reference ``v`` and produces a smooth
 ``x1 ~ v`` and its rate ``x2 ~ dv/dt``. All three classes share one interface::
@@ -46,6 +47,7 @@ References
    principle, Liénard-type systems).
 .. [5] J. Han, W. Wang, "Nonlinear tracking-differentiator" (in Chinese), Journal of Systems
    Science and Mathematical Sciences 14(2), 177-183, 1994 (the continuous sign-law TD).
+
 """
 from __future__ import annotations
 
@@ -75,7 +77,8 @@ def _sign(x: float) -> float:
 
 @kernel
 def fhan(x1: float, x2: float, r: float, h0: float) -> float:
-    """Han's discrete time-optimal synthesis function, 2009 form.
+    """
+    Han's discrete time-optimal synthesis function, 2009 form.
 
     Returns the acceleration that brings the discrete double integrator
     ``x1(k+1) = x1 + h0 x2``, ``x2(k+1) = x2 + h0 u``, ``|u| <= r`` to the origin fastest
@@ -105,6 +108,7 @@ def fhan(x1: float, x2: float, r: float, h0: float) -> float:
     -------
     float
         Acceleration in ``[-r, r]``.
+
     """
     d = r * h0 * h0
     a0 = h0 * x2
@@ -118,7 +122,8 @@ def fhan(x1: float, x2: float, r: float, h0: float) -> float:
 
 
 def fhan_legacy(x1: float, x2: float, r: float, h0: float) -> float:
-    """Older (pre-2009) form of :func:`fhan`; algebraically equivalent (reference section 3.a).
+    """
+    Older (pre-2009) form of :func:`fhan`; algebraically equivalent (reference section 3.a).
 
     ``d = r h0``, ``d0 = h0 d``, ``y = x1 + h0 x2``, ``a0 = sqrt(d**2 + 8 r |y|)``;
     ``a = x2 + (a0 - d)/2 sign(y)`` if ``|y| > d0`` else ``x2 + y/h0``;
@@ -141,7 +146,8 @@ def fhan_legacy(x1: float, x2: float, r: float, h0: float) -> float:
 # compiled closed loop). State in, state out: ``(x1, x2)`` after one step of ``h`` seconds.
 @kernel
 def linear_td_step(x1, x2, v, r, h):
-    """One exact (ZOH) step of the linear TD :class:`LinearTD` (reference section 3.b).
+    """
+    One exact (ZOH) step of the linear TD :class:`LinearTD` (reference section 3.b).
 
     With ``e = x1 - v``:
     ``[e, x2](k+1) = exp(-r h) [[1 + r h, h], [-r**2 h, 1 - r h]] [e, x2](k)``.
@@ -156,7 +162,8 @@ def linear_td_step(x1, x2, v, r, h):
 
 @kernel
 def fhan_td_step(x1, x2, v, r, h0, h):
-    """One step of Han's discrete TD :class:`FhanTD` (Han 2009; reference section 3.a):
+    """
+    One step of Han's discrete TD :class:`FhanTD` (Han 2009; reference section 3.a):
     ``fh = fhan(x1 - v, x2, r, h0)``, ``x1 += h x2``, ``x2 += h fh`` (forward Euler).
     """
     fh = fhan(x1 - v, x2, r, h0)
@@ -165,7 +172,8 @@ def fhan_td_step(x1, x2, v, r, h0, h):
 
 @kernel
 def ptos_accel(e, x2, r, k1, k2, y_l, alpha):
-    """PTOS acceleration of :class:`ImprovedTD` (Workman 1987; Franklin, Powell & Workman 1998)::
+    """
+    PTOS acceleration of :class:`ImprovedTD` (Workman 1987; Franklin, Powell & Workman 1998)::
 
         f(e) = (k1 / k2) e                                 if |e| <= y_l
              = sign(e) (sqrt(2 alpha r |e|) - r / k2)      otherwise
@@ -188,7 +196,8 @@ def ptos_accel(e, x2, r, k1, k2, y_l, alpha):
 
 @kernel
 def ptos_td_step(x1, x2, v, r, k1, k2, y_l, alpha, h):
-    """One caller step of :class:`ImprovedTD`: semi-implicit Euler sub-steps with
+    """
+    One caller step of :class:`ImprovedTD`: semi-implicit Euler sub-steps with
     ``k2 h_sub <= 0.2`` (``x2 += h_sub accel(x1 - v, x2)``, then ``x1 += h_sub x2``).
     """
     n = max(1, int(math.ceil(h * k2 / 0.2)))
@@ -201,7 +210,8 @@ def ptos_td_step(x1, x2, v, r, k1, k2, y_l, alpha, h):
 
 @kernel
 def td_step(kind, x1, x2, v, h, r, h0, k1, k2, y_l, alpha):
-    """The TD of code ``kind`` (``TD_*``): returns ``(x1, x2)``; ``TD_NONE`` gives ``(v, 0)``.
+    """
+    The TD of code ``kind`` (``TD_*``): returns ``(x1, x2)``; ``TD_NONE`` gives ``(v, 0)``.
 
     ``r`` is the TD's ``r`` (``LinearTD``: bandwidth; the others: acceleration bound), ``h0`` the
     fhan filter factor, ``k1, k2, y_l, alpha`` the PTOS constants of :class:`ImprovedTD`.
@@ -216,7 +226,8 @@ def td_step(kind, x1, x2, v, h, r, h0, k1, k2, y_l, alpha):
 
 
 class TrackingDifferentiator:
-    """Common interface and state of the tracking differentiators.
+    """
+    Common interface and state of the tracking differentiators.
 
     Attributes
     ----------
@@ -224,6 +235,7 @@ class TrackingDifferentiator:
         Tracked signal.
     x2 : float
         Its rate estimate.
+
     """
 
     def __init__(self) -> None:
@@ -241,7 +253,8 @@ class TrackingDifferentiator:
 
 
 class LinearTD(TrackingDifferentiator):
-    """Linear critically damped second-order TD (reference section 3.b).
+    """
+    Linear critically damped second-order TD (reference section 3.b).
 
     ``x1' = x2``, ``x2' = -r**2 (x1 - v) - 2 r x2``; ``X1/V = r**2/(s + r)**2``,
     ``X2/V = r**2 s/(s + r)**2``. Discretised exactly with a zero-order hold on ``v``: with
@@ -252,6 +265,7 @@ class LinearTD(TrackingDifferentiator):
     ----------
     r : float
         Bandwidth [rad/s] (> 0); the derivative noise grows with ``r``.
+
     """
 
     def __init__(self, r: float) -> None:
@@ -265,7 +279,8 @@ class LinearTD(TrackingDifferentiator):
 
 
 class FhanTD(TrackingDifferentiator):
-    """Han's discrete time-optimal tracking differentiator (Han 2009; reference section 3.a).
+    """
+    Han's discrete time-optimal tracking differentiator (Han 2009; reference section 3.a).
 
     ``fh = fhan(x1(k) - v(k), x2(k), r, h0)``; ``x1(k+1) = x1(k) + h x2(k)``;
     ``x2(k+1) = x2(k) + h fh`` with ``h = dt`` (forward Euler, as Han writes it).
@@ -277,6 +292,7 @@ class FhanTD(TrackingDifferentiator):
     h0 : float
         Filter factor [s] (> 0). Near the origin the TD behaves as a critically damped filter with
         both discrete poles at ``1 - h/h0``; ``h0 >= 2 dt`` is recommended (reference 3.g).
+
     """
 
     def __init__(self, r: float, h0: float) -> None:
@@ -292,7 +308,8 @@ class FhanTD(TrackingDifferentiator):
 
 
 class ImprovedTD(TrackingDifferentiator):
-    """Hybrid linear + nonlinear tracking differentiator (stand-in for Shen et al. 2016).
+    """
+    Hybrid linear + nonlinear tracking differentiator (stand-in for Shen et al. 2016).
 
     **What the paper's TD is, and what was chosen instead.** Shen et al. (2016) describe an
     "improved tracking differentiator" that combines a linear and a nonlinear TD: linear behaviour
@@ -348,6 +365,7 @@ class ImprovedTD(TrackingDifferentiator):
     alpha : float
         Acceleration discount factor in (0, 1); sets the damping ``zeta = 1/sqrt(2 alpha)``.
         Default 0.5 (critically damped).
+
     """
 
     def __init__(self, r: float, omega: float, alpha: float = 0.5) -> None:
@@ -374,7 +392,8 @@ class ImprovedTD(TrackingDifferentiator):
 
 
 class SignTD(TrackingDifferentiator):
-    """Han & Wang's (1994) time-optimal tracking differentiator with a ``sign`` switching law.
+    """
+    Han & Wang's (1994) time-optimal tracking differentiator with a ``sign`` switching law.
 
     The continuous-time law [5]: the double integrator is driven at full acceleration towards the
     time-optimal switching curve ``x2 |x2| / (2 r) = -(x1 - v)``::
@@ -393,6 +412,7 @@ class SignTD(TrackingDifferentiator):
     ----------
     r : float
         Acceleration bound ("speed factor", > 0), unit of ``v`` per s**2.
+
     """
 
     def __init__(self, r: float) -> None:

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""ament_copyright: every source file carries the Apache-2.0 header of package.xml's license.
+"""
+ament_copyright: every source file carries the Apache-2.0 header of package.xml's license.
 
 ament_copyright has no wheel on PyPI: in the project's venv this test skips (saying so); under a
 full ROS 2 install (`colcon test`) it runs.

@@ -11,7 +11,12 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""ament_pep257: docstring conventions (ROS 2 defaults)."""
+"""
+ament_pep257: docstring conventions, the ROS 2 defaults (the ``ament`` convention) plus the
+D codes that the package's setup.cfg [flake8] extend-ignore lists (the project's documented
+exception D205, D400, D401; the others are ament's own).
+"""
+import configparser
 import pathlib
 
 import pytest
@@ -19,9 +24,17 @@ import pytest
 PACKAGE_DIR = pathlib.Path(__file__).resolve().parents[1]
 
 
+def setup_cfg_docstring_ignores():
+    cfg = configparser.ConfigParser(interpolation=None)
+    cfg.read(PACKAGE_DIR / 'setup.cfg')
+    codes = [c.strip() for c in cfg['flake8']['extend-ignore'].split(',')]
+    return [c for c in codes if c.startswith('D')]
+
+
 @pytest.mark.linter
 @pytest.mark.pep257
 def test_pep257():
     main = pytest.importorskip('ament_pep257.main').main
-    rc = main(argv=[str(PACKAGE_DIR / 'auv_adrc_controller'), str(PACKAGE_DIR / 'test')])
+    rc = main(argv=[str(PACKAGE_DIR / 'auv_adrc_controller'), str(PACKAGE_DIR / 'test'),
+                    '--add-ignore', *setup_cfg_docstring_ignores()])
     assert rc == 0, 'found code style errors / warnings (printed above)'

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The auv command.
+"""
+The auv command.
 
 run, bringup (launch replacement), setpoint CLI, missions, headless simulator, MCAP
 recorder/replay/info and reports.

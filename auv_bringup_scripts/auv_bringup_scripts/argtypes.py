@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""argparse ``type=`` validators shared by every ``auv`` verb and node CLI (like ros2cli's
+"""
+argparse ``type=`` validators shared by every ``auv`` verb and node CLI (like ros2cli's
 ``positive_int``/``positive_float``): a bad value fails at parse time, before any node exists,
 with a message that says what was expected. :func:`node_main` is the command line of the node
 executables that have options of their own (recorder, player, foxglove_bridge).
@@ -23,7 +24,7 @@ import sys
 
 __all__ = ['ArgumentParser', 'positive_int', 'positive_float', 'nonnegative_float', 'domain_id',
            'port_number', 'did_you_mean', 'assignment', 'yaml_value', 'split_ros_args',
-           'node_main']
+           'node_main', 'doc_summary']
 
 #: What argparse should read as a negative number, not an option: ``-5``, ``-0.5``, ``-.5``,
 #: ``-1e6``, ``-2.5E-3``, ``-inf``, ``-Infinity``, ``-nan`` (argparse itself knows only ``-5`` and
@@ -33,7 +34,8 @@ NEGATIVE_NUMBER = re.compile(r'^-(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|inf
 
 
 class ArgumentParser(argparse.ArgumentParser):
-    """``argparse.ArgumentParser`` that takes every float spelling of a negative number
+    """
+    ``argparse.ArgumentParser`` that takes every float spelling of a negative number
     (:data:`NEGATIVE_NUMBER`) as a value wherever a value is expected; sub-parsers inherit it.
     The value then meets its ``type=`` validator, which gives the real reason ("not finite").
     """
@@ -102,7 +104,8 @@ def did_you_mean(word, choices):
 
 
 def yaml_value(text):
-    """A command-line value read as YAML, as ``--ros-args -p`` does (numbers like ``1e9``
+    """
+    A command-line value read as YAML, as ``--ros-args -p`` does (numbers like ``1e9``
     included, see :mod:`auv_msgs_py.yaml_numbers`); unparsable YAML is kept as the string.
     """
     import yaml
@@ -121,7 +124,8 @@ _ASSIGNMENT = re.compile(r'^([A-Za-z][A-Za-z0-9_]*|\*)\.([A-Za-z_][\w.]*?)(:=|=)
 
 
 def assignment(text):
-    """``--set`` of every verb: ``SCOPE.PARAM:=VALUE`` or ``SCOPE.PARAM=VALUE`` ->
+    """
+    ``--set`` of every verb: ``SCOPE.PARAM:=VALUE`` or ``SCOPE.PARAM=VALUE`` ->
     ``(scope, param, value)``; SCOPE is a node (``auv bringup``: ``depth_controller``, ``*``)
     or a loop (``auv sim``: ``depth``, also ``depth_controller``). The verb checks the scope and
     the parameter against the declared parameters.
@@ -138,8 +142,17 @@ def assignment(text):
     return m.group(1), m.group(2), value
 
 
+def doc_summary(doc):
+    """
+    The first line of a docstring's text (the docstrings open with a line break, ament_pep257's
+    D213): the ``--help`` description of the project's executables.
+    """
+    return doc.strip().splitlines()[0]
+
+
 def split_ros_args(argv):
-    """``(own, ros)``: the arguments before ``--ros-args`` and the ROS arguments from it on
+    """
+    ``(own, ros)``: the arguments before ``--ros-args`` and the ROS arguments from it on
     (everything after ``--ros-args`` belongs to rcl: ``auv run pkg exe --ros-args -p x:=1``).
     """
     argv = list(argv)
@@ -150,15 +163,16 @@ def split_ros_args(argv):
 
 
 def node_main(prog, doc, add_arguments, run, argv=None, **parser_kwargs):
-    """Parse a node executable's own options and return ``run(args, ros_args)``.
+    """
+    Parse a node executable's own options and return ``run(args, ros_args)``.
 
     The arguments before ``--ros-args`` (``argv``, default ``sys.argv[1:]``) go to an
-    ``argparse`` parser named ``prog``, described by the first line of ``doc`` and filled by
+    ``argparse`` parser named ``prog``, described by :func:`doc_summary` of ``doc`` and filled by
     ``add_arguments(parser)`` (``parser_kwargs``: e.g. ``formatter_class``); the rest go to rcl
     (:func:`split_ros_args`). ``--help`` gives 0 and a usage error 2, returned, not raised.
     """
     argv, ros_args = split_ros_args(sys.argv[1:] if argv is None else argv)
-    parser = argparse.ArgumentParser(prog=prog, description=doc.splitlines()[0], **parser_kwargs)
+    parser = argparse.ArgumentParser(prog=prog, description=doc_summary(doc), **parser_kwargs)
     add_arguments(parser)
     try:
         args = parser.parse_args(argv)

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Exact CDR bytes of an rclpy message, as they travel on the wire.
+"""
+Exact CDR bytes of an rclpy message, as they travel on the wire.
 
 ``rclpy.serialization.serialize_message`` (rmw_fastrtps_cpp's ``rmw_serialize``) returns a
 buffer whose length is Fast CDR's *estimated* size, not the serialized one: a JointState comes
@@ -61,7 +62,8 @@ _PLANS = {}
 
 
 def _plan(cls):
-    """``[(kind, field name, element size)]`` of a message class, from its ``SLOT_TYPES``
+    """
+    ``[(kind, field name, element size)]`` of a message class, from its ``SLOT_TYPES``
     (cached: the walk then costs a few attribute reads per field).
     """
     plan = _PLANS.get(cls)
@@ -89,7 +91,8 @@ def _plan(cls):
 
 
 def _c_string_size(value):
-    """Bytes of a CDR string after its length: UTF-8 up to the first NUL (rclpy passes strings
+    """
+    Bytes of a CDR string after its length: UTF-8 up to the first NUL (rclpy passes strings
     to C, which ends them there), plus the terminating NUL.
     """
     data = value.encode('utf-8')
@@ -98,7 +101,8 @@ def _c_string_size(value):
 
 
 def _walk(msg, pos, pads):
-    """End position of ``msg``'s CDR form starting at body offset ``pos``; appends the padding
+    """
+    End position of ``msg``'s CDR form starting at body offset ``pos``; appends the padding
     spans to ``pads``. An empty message is one uint8 (rosidl's
     ``structure_needs_at_least_one_member``).
     """
@@ -134,7 +138,8 @@ def _walk(msg, pos, pads):
 
 
 def cdr_layout(msg):
-    """``(length, padding spans)`` of the CDR form of ``msg``, both counted in bytes from the
+    """
+    ``(length, padding spans)`` of the CDR form of ``msg``, both counted in bytes from the
     start of the serialized buffer (encapsulation header included).
     """
     pads = []
@@ -162,7 +167,8 @@ class CdrError(ValueError):
 
 
 def _order(data):
-    """``'<'`` or ``'>'`` from the encapsulation header (representation id 0x0000 CDR_BE,
+    """
+    ``'<'`` or ``'>'`` from the encapsulation header (representation id 0x0000 CDR_BE,
     0x0001 CDR_LE; the options bytes are ignored).
     """
     if len(data) < HEADER_SIZE or data[0] != 0 or data[1] not in (0, 1):
@@ -171,7 +177,8 @@ def _order(data):
 
 
 def _align(pos, n):
-    """``pos`` (absolute, header included) moved up to a multiple of ``n`` counted from the end
+    """
+    ``pos`` (absolute, header included) moved up to a multiple of ``n`` counted from the end
     of the encapsulation header.
     """
     return HEADER_SIZE + -(-(pos - HEADER_SIZE) // n) * n
@@ -208,7 +215,8 @@ def _stamp(data, e):
 
 
 def read_odometry(data):
-    """``(stamp_ns, (x, y, z), (w, x, y, z), u)`` of a nav_msgs/Odometry: pose position and
+    """
+    ``(stamp_ns, (x, y, z), (w, x, y, z), u)`` of a nav_msgs/Odometry: pose position and
     orientation quaternion, twist linear x.
     """
     try:
@@ -270,7 +278,8 @@ def read_float64_multi_array(data):
 
 # -- reading many messages at once -----------------------------------------------------------
 class _Batch:
-    """Vectorised reads of the same field in many CDR payloads: payload ``i`` is
+    """
+    Vectorised reads of the same field in many CDR payloads: payload ``i`` is
     ``data[start[i]:end[i]]`` (:class:`auv_bringup_scripts.mcap_io.MessageArrays`). Every
     position is an int64 array, one entry per payload, moved by the alignment rules of the
     per-message readers above, in each payload's own byte order. ``active`` masks say which
@@ -313,7 +322,8 @@ class _Batch:
         return HEADER_SIZE + self.start + -(-(pos - self.start - HEADER_SIZE) // n) * n
 
     def count(self, pos, active, min_size):
-        """``(uint32 count at pos aligned to 4, position after it)``; a count whose elements
+        """
+        ``(uint32 count at pos aligned to 4, position after it)``; a count whose elements
         (``min_size`` bytes or more each) cannot fit in the payload marks it bad.
         """
         pos = self.align(pos, 4)
@@ -327,7 +337,8 @@ class _Batch:
         return pos + n
 
     def strings(self, pos, active):
-        """``(distinct strings, index of each payload's string, position after)``; a string is
+        """
+        ``(distinct strings, index of each payload's string, position after)``; a string is
         cut at its first NUL and decoded as UTF-8 with replacement, as :func:`_string`.
         """
         n, pos = self.count(pos, active, 1)
@@ -345,7 +356,8 @@ class _Batch:
         return names, ids, pos + n
 
     def doubles(self, pos, active):
-        """``(values (n, largest count) nan-padded, counts, position after)`` of a float64[]
+        """
+        ``(values (n, largest count) nan-padded, counts, position after)`` of a float64[]
         (an empty sequence is not aligned to 8, as :func:`_doubles`).
         """
         n, pos = self.count(pos, active, 8)
@@ -371,7 +383,8 @@ class _Batch:
                                                             self.all)
 
     def check(self, arrays, reader):
-        """Raise the per-message ``reader``'s :class:`CdrError` for the first bad payload
+        """
+        Raise the per-message ``reader``'s :class:`CdrError` for the first bad payload
         (its ``index`` attribute: which payload).
         """
         if not self.bad.any():
@@ -388,7 +401,8 @@ class _Batch:
 
 
 def _distinct_rows(raw, few=32):
-    """``(distinct rows, index of each row's)`` of a uint8 matrix. The strings of a topic are
+    """
+    ``(distinct rows, index of each row's)`` of a uint8 matrix. The strings of a topic are
     nearly always a handful (frame ids, joint names, labels): those are found by comparing
     every row with each new one; beyond ``few`` distinct rows, by sorting.
     """
@@ -406,7 +420,8 @@ def _distinct_rows(raw, few=32):
 
 
 def read_odometries(arrays):
-    """:func:`read_odometry` of every payload of ``arrays``: ``{stamp, x, y, z, qw, qx, qy,
+    """
+    :func:`read_odometry` of every payload of ``arrays``: ``{stamp, x, y, z, qw, qx, qy,
     qz, u}`` arrays (stamp int64 [ns]).
     """
     b = _Batch(arrays)
@@ -428,7 +443,8 @@ def read_float64s(arrays):
 
 
 def read_joint_states(arrays, fields):
-    """The joints of :func:`read_joint_state` of every payload: ``{stamp, joints}`` with
+    """
+    The joints of :func:`read_joint_state` of every payload: ``{stamp, joints}`` with
     ``joints[name] = (message index, value)`` arrays, one entry per occurrence of ``name`` in a
     message's names whose ``fields[name]`` array (``'position'`` or ``'velocity'``) has an
     element at that index; in message order, then name order.
@@ -465,7 +481,8 @@ def read_joint_states(arrays, fields):
 
 
 def read_float64_multi_arrays(arrays):
-    """:func:`read_float64_multi_array` of every payload: ``{labels, label, data, count}``:
+    """
+    :func:`read_float64_multi_array` of every payload: ``{labels, label, data, count}``:
     the distinct first-dimension labels, each payload's index into them, its data as rows of a
     nan-padded matrix and its data length.
     """

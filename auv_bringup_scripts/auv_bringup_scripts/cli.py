@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The ``auv`` command: verbs that mirror the ros2 CLI (``run``, ``bringup``, ``setpoint``,
+"""
+The ``auv`` command: verbs that mirror the ros2 CLI (``run``, ``bringup``, ``setpoint``,
 ``bag``, ``report``, ``sim``).
 
 Each verb lives in ``auv_bringup_scripts/verbs/<verb>.py`` and provides ``DESCRIPTION`` (one line),
@@ -105,7 +106,8 @@ def _main(argv):
 
 
 def _domain_problem(args):
-    """A ``ROS_DOMAIN_ID`` in the environment that rcl would refuse (with a traceback from deep
+    """
+    A ``ROS_DOMAIN_ID`` in the environment that rcl would refuse (with a traceback from deep
     inside rclpy) for a verb that joins the ROS graph; None if fine or not used.
     """
     uses_dds = args.verb in ('run', 'bringup', 'setpoint') or \
@@ -126,7 +128,8 @@ EXIT_BROKEN_PIPE = 141
 
 
 def _silence_stdout():
-    """Point stdout at /dev/null so the interpreter's final flush cannot raise again (the recipe
+    """
+    Point stdout at /dev/null so the interpreter's final flush cannot raise again (the recipe
     of the Python docs, "Note on SIGPIPE").
     """
     try:

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``make demo``: the whole system on the shipped mission, recorded, then reported.
+"""
+``make demo``: the whole system on the shipped mission, recorded, then reported.
 
 1. ``auv bringup --sim-time`` starts the plant (sim time, ``real_time_factor`` x faster than the
    wall clock), the three ADRC controllers, the recorder and the mission player with the shipped
@@ -29,13 +30,14 @@ import subprocess
 import sys
 import time
 
+from auv_bringup_scripts.argtypes import doc_summary
 from auv_bringup_scripts.paths import share_dir
 from auv_bringup_scripts.procutil import allocate_domain, isolated_env, release_domain
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog='python -m auv_bringup_scripts.demo',
-                                 description=__doc__.split('\n')[0])
+                                 description=doc_summary(__doc__))
     ap.add_argument('--out', default='demo_out', help='output folder (default demo_out)')
     ap.add_argument('--rate', type=float, default=2.0,
                     help='simulated seconds per wall second (default 2)')

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Scenario front end of the compiled closed loop (:mod:`auv_adrc_controller.fast`).
+"""
+Scenario front end of the compiled closed loop (:mod:`auv_adrc_controller.fast`).
 
 :func:`simulate` runs one scenario with exactly the step order, arithmetic and random numbers
 (sensor noise, Gauss-Markov current) of :func:`auv_bringup_scripts.sim.run` on its python backend
@@ -42,7 +43,8 @@ def supported(scn, overrides=None):
 
 
 def compile_scenario(scn, overrides=None):
-    """Packed loop parameters (3, NPL) of a scenario with ``overrides`` (as ``sim.run``).
+    """
+    Packed loop parameters (3, NPL) of a scenario with ``overrides`` (as ``sim.run``).
 
     Raises :class:`NotSupported` (with the loop and the reason) for a variant without a compiled
     version, ``sim.ScenarioError`` for invalid parameters.
@@ -63,7 +65,8 @@ def compile_scenario(scn, overrides=None):
 
 
 def simulate(scn, overrides=None, params=None, current=None, LP=None):
-    """Run ``scn`` on the compiled path; returns a ``sim.SimResult``.
+    """
+    Run ``scn`` on the compiled path; returns a ``sim.SimResult``.
 
     Sensor noise and the Gauss-Markov current are drawn by
     :func:`auv_model.environment.draw_run` from the scenario's ``seed`` -- the numbers the
@@ -72,6 +75,7 @@ def simulate(scn, overrides=None, params=None, current=None, LP=None):
     Parameters
     ----------
     scn : auv_bringup_scripts.sim.Scenario
+        The scenario to run.
     overrides : dict, optional
         loop -> flat parameter overrides, as :func:`auv_bringup_scripts.sim.run`.
     params : Remus100Params, optional
@@ -81,6 +85,7 @@ def simulate(scn, overrides=None, params=None, current=None, LP=None):
         part, if any, is added.
     LP : (3, NPL) array, optional
         Pre-compiled loops (:func:`compile_scenario`), to skip the build.
+
     """
     from auv_model.environment import draw_run
     if params is None:
@@ -111,7 +116,8 @@ def simulate(scn, overrides=None, params=None, current=None, LP=None):
 
 
 def _changed_current(scn, VC, mean0, n_steps, substeps):
-    """The per-step current table with the scenario's mid-run mean changes: from the control
+    """
+    The per-step current table with the scenario's mid-run mean changes: from the control
     step at or after each change's t (when ``sim.run`` applies it, before that period's
     integration), the mean is the new one; the Gauss-Markov part is unchanged, as
     :meth:`auv_model.plant.Plant.set_disturbance` keeps it.
@@ -126,7 +132,8 @@ def _changed_current(scn, VC, mean0, n_steps, substeps):
 
 
 def simulate_many(scn, params_list, currents, overrides=None):
-    """Monte Carlo helper: one compiled run per (vehicle parameters, constant current) pair.
+    """
+    Monte Carlo helper: one compiled run per (vehicle parameters, constant current) pair.
 
     The controllers are compiled once (designed on the nominal model) and shared. Returns a list
     of ``SimResult``.

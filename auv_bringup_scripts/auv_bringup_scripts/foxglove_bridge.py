@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The live Foxglove view as data: scene, frame transforms, channel plan and layout (no rclpy).
+"""
+The live Foxglove view as data: scene, frame transforms, channel plan and layout (no rclpy).
 
 :mod:`auv_bringup_scripts.nodes.foxglove_bridge` is the thin rclpy shell that feeds these pure
 functions with the vehicle's messages and serves the result over Foxglove's WebSocket protocol
@@ -46,6 +47,7 @@ References
    autonomous underwater vehicle", MSc thesis, MIT/WHOI, 2001.
 .. [2] T. I. Fossen, *Handbook of Marine Craft Hydrodynamics and Motion Control*, 2nd ed.,
    Wiley, 2021, Sec. 2.2 (NED/FRD frames, unit quaternions).
+
 """
 from collections import deque
 from dataclasses import dataclass
@@ -84,7 +86,8 @@ _Z_TO_X = tuple(float(v) for v in frames.euler_to_quaternion(0.0, math.pi / 2, 0
 # ---------------------------------------------------------------------------------- geometry
 
 def rotate(quaternion, vector):
-    """``vector`` rotated by the unit quaternion ``[η, ε1, ε2, ε3]`` (Fossen 2021, Eq. 2.72:
+    """
+    ``vector`` rotated by the unit quaternion ``[η, ε1, ε2, ε3]`` (Fossen 2021, Eq. 2.72:
     R(q) = I + 2η S(ε) + 2 S(ε)^2, S the cross-product matrix).
     """
     eta = float(quaternion[0])
@@ -96,7 +99,8 @@ def rotate(quaternion, vector):
 
 @dataclass(frozen=True)
 class Part:
-    """One primitive of the vehicle, in its body frame ``base_link_frd``.
+    """
+    One primitive of the vehicle, in its body frame ``base_link_frd``.
 
     ``kind`` is cylinder | sphere | cube; ``quaternion`` ``[η, ε1, ε2, ε3]`` rotates the
     primitive's own axes into the body frame (a Foxglove cylinder's axis is its z); ``size`` is the
@@ -138,7 +142,8 @@ class HullGeometry:
 
 
 def vehicle_parts(geometry=HullGeometry(), stern_plane=0.0, rudder=0.0):
-    """The vehicle's primitives in ``base_link_frd`` with the fins at the given angles [rad].
+    """
+    The vehicle's primitives in ``base_link_frd`` with the fins at the given angles [rad].
 
     Hull: a cylinder from -0.25 L to +0.35 L, an ellipsoid nose to +0.5 L, a tail cone to -0.5 L
     and a propeller disc behind it. Stern planes (port, starboard) turn about body +y by
@@ -187,7 +192,8 @@ class Track:
 
 
 def vehicle_namespace(odom_topic):
-    """The vehicle namespace of an odometry topic: ``/auv1/odom`` -> ``/auv1``, ``/odom`` -> ``/``;
+    """
+    The vehicle namespace of an odometry topic: ``/auv1/odom`` -> ``/auv1``, ``/odom`` -> ``/``;
     ``None`` if the topic is not a vehicle's ``odom``.
     """
     suffix = '/' + topics.ODOM
@@ -197,7 +203,8 @@ def vehicle_namespace(odom_topic):
 
 
 def body_frame_id(namespace, child_frame_id=''):
-    """The per-vehicle body frame of the transforms: ``<ns>/base_link_frd``.
+    """
+    The per-vehicle body frame of the transforms: ``<ns>/base_link_frd``.
 
     A ``child_frame_id`` that already names a vehicle (contains ``/``) is used as it is; an empty
     or bare one (``base_link_frd``) gets the namespace, so two vehicles never share a frame.
@@ -268,7 +275,8 @@ def _plane_entity(depth, center, t_ns, entity_id, size=60.0):
 
 
 def scene_update(vehicles, t_ns, geometry=HullGeometry()):
-    """``foxglove.SceneUpdate`` of every vehicle.
+    """
+    ``foxglove.SceneUpdate`` of every vehicle.
 
     ``vehicles``: ``{namespace: dict(frame=<body frame id>, position=(3,), fins={joint: rad},
     track=[(3,), ...], depth_setpoint=float or None)}``. Entity ids are ``<ns>/vehicle``,
@@ -295,7 +303,8 @@ def scene_update(vehicles, t_ns, geometry=HullGeometry()):
 
 
 def frame_transforms(poses, t_ns):
-    """``foxglove.FrameTransforms``: ``world_enu -> world_ned`` and, for each
+    """
+    ``foxglove.FrameTransforms``: ``world_enu -> world_ned`` and, for each
     ``(child_frame, position (3,), quaternion [η ε1 ε2 ε3])`` of ``poses``,
     ``world_ned -> child_frame`` (the odometry pose unchanged).
     """
@@ -313,7 +322,8 @@ def frame_transforms(poses, t_ns):
 
 
 def ros2msg_schema(type_name):
-    """``(encoding, data)`` of a ROS message type's Foxglove channel schema: the definition the
+    """
+    ``(encoding, data)`` of a ROS message type's Foxglove channel schema: the definition the
     MCAP writer stores (``ros2msg``, dependencies concatenated; ``ros2idl`` if only the .idl is
     installed); ``None`` if the type is not installed (the bridge skips such a topic).
     """
@@ -337,7 +347,8 @@ def _plot(title, series, y_label):
 
 
 def layout(namespace='/'):
-    """A Foxglove layout, in the app's export format (``configById`` + ``layout`` tree).
+    """
+    A Foxglove layout, in the app's export format (``configById`` + ``layout`` tree).
 
     The 3D view follows the vehicle of ``namespace``, beside depth, pitch and fin plots.
 
@@ -389,7 +400,8 @@ def layout(namespace='/'):
 
 
 def layout_json(namespace='/'):
-    """The text of the shipped ``config/foxglove_layout.json``; regenerate it with ``python -m
+    """
+    The text of the shipped ``config/foxglove_layout.json``; regenerate it with ``python -m
     auv_bringup_scripts.foxglove_bridge > auv_bringup_scripts/config/foxglove_layout.json``.
     """
     import json

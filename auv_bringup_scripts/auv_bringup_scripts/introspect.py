@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""What ``auv param``, ``auv topic`` and ``auv node`` share: their common options, the hidden
+"""
+What ``auv param``, ``auv topic`` and ``auv node`` share: their common options, the hidden
 rclpy node they look at the graph through, and the graph queries (like ros2cli's ``DirectNode``
 and ``ros2node.api``; there is no daemon here, so each command discovers the graph itself).
 
@@ -108,7 +109,8 @@ def wait_for_node(node, full, timeout):
 
 
 def call_service(node, request, timeout, what, retry_every=1.5):
-    """``request()`` returns a future; spin until it is done and return its result, sending it
+    """
+    ``request()`` returns a future; spin until it is done and return its result, sending it
     again every ``retry_every`` s without an answer (a server that has not yet matched our
     response reader drops the response -- a race of freshly discovered services; every call of
     these verbs may be repeated). :class:`CliError` naming ``what`` after ``timeout`` s.
@@ -137,7 +139,8 @@ def graph_signature(node):
 
 
 def discover(node, spin_time, quiet=QUIET_TIME, extra=EXTRA_TIME):
-    """Spin ``spin_time`` s, then on while the graph still changes: until it has been unchanged
+    """
+    Spin ``spin_time`` s, then on while the graph still changes: until it has been unchanged
     for ``quiet`` s or ``extra`` s more have passed. Fast DDS finds participants first and their
     endpoints a little later, and on a busy machine both trickle in over seconds. A graph with no
     other node yet gets the whole ``extra`` (seen: an empty ``node list`` after 2 s at load 7).
@@ -160,7 +163,8 @@ def discover(node, spin_time, quiet=QUIET_TIME, extra=EXTRA_TIME):
 
 
 class CliNode:
-    """``with CliNode(args) as node:`` -- rclpy up on the chosen domain, a hidden node that has
+    """
+    ``with CliNode(args) as node:`` -- rclpy up on the chosen domain, a hidden node that has
     spun ``args.spin_time`` s to discover the graph (``discover=False``: not at all, the verb
     waits for what it needs); shut down on exit.
     """
@@ -204,7 +208,8 @@ class CliNode:
 
 
 def run_verb(label, fn, args):
-    """Call ``fn(args)``; a :class:`CliError` is printed as ``label: error: ...`` and gives 1,
+    """
+    Call ``fn(args)``; a :class:`CliError` is printed as ``label: error: ...`` and gives 1,
     Ctrl-C gives 130 (no traceback).
     """
     import sys
@@ -220,7 +225,8 @@ def run_verb(label, fn, args):
 
 
 def subcommands(parser, dest, verbs):
-    """Add one sub-parser per ``(name, help, add_arguments)`` of ``verbs`` (each with the common
+    """
+    Add one sub-parser per ``(name, help, add_arguments)`` of ``verbs`` (each with the common
     options); returns ``{name: parser}``.
     """
     sub = parser.add_subparsers(dest=dest, metavar='{' + ','.join(v[0] for v in verbs) + '}')

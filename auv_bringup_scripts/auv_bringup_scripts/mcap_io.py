@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""rosbag2-compatible MCAP writing and reading: the recorder, ``auv sim``, play, info, report.
+"""
+rosbag2-compatible MCAP writing and reading: the recorder, ``auv sim``, play, info, report.
 
 Files follow ``shared/reference/mcap_ros2_conventions.md``: profile ``ros2``; one schema per type,
 encoding ``ros2msg`` with the full concatenated definition built from the installed ``.msg`` files
@@ -156,7 +157,8 @@ _DEF_CACHE = {}
 
 
 def message_definition(type_name):
-    """``(encoding, data)`` of the MCAP schema of ``type_name`` (``pkg/msg/Type``), as rosbag2.
+    """
+    ``(encoding, data)`` of the MCAP schema of ``type_name`` (``pkg/msg/Type``), as rosbag2.
 
     ``ros2msg`` with the concatenated .msg texts; ``ros2idl`` if a .msg is missing; ``("", b"")``
     if the type is not installed (rosbags and rosbag2 accept that; never ``unknown``).
@@ -247,7 +249,8 @@ class _Topic:
 
 
 class BagWriter:
-    """Write raw CDR messages into a rosbag2-compatible MCAP file.
+    """
+    Write raw CDR messages into a rosbag2-compatible MCAP file.
 
     ``BagWriter(path, overwrite=False, chunk_flush_s=1.0)``; then :meth:`add_topic`, :meth:`write`
     (or :meth:`write_message`) and :meth:`close` (also a context manager). ``max_duration_s`` /
@@ -345,7 +348,8 @@ class BagWriter:
 
     def add_topic(self, name, type_name, qos_specs=None, qos_yaml=None, topic_type_hash=None,
                   schema=None):
-        """Declare a topic. ``qos_specs``: list of :class:`auv_msgs_py.qos.QosSpec` (one per
+        """
+        Declare a topic. ``qos_specs``: list of :class:`auv_msgs_py.qos.QosSpec` (one per
         publisher; default: the contract profile if ``name`` is a contract topic, else none);
         ``qos_yaml`` overrides with ready-made rosbag2 YAML; ``schema`` = ``(encoding, bytes)``
         overrides the definition looked up from the installed packages. Returns the channel id.
@@ -562,7 +566,8 @@ class BagSummary:
 
 @dataclasses.dataclass
 class DamagedChunk:
-    """A chunk whose data cannot be read (bit flip, bad copy): skipped, the rest of the file is
+    """
+    A chunk whose data cannot be read (bit flip, bad copy): skipped, the rest of the file is
     read. ``messages`` comes from the chunk's message indexes (outside the chunk), if readable.
     """
 
@@ -584,7 +589,8 @@ class _CorruptChunk(Exception):
 
 
 def _corrupt(chunk, offset, exc):
-    """:class:`_CorruptChunk` for a failure reading ``chunk``, with the reason (``zstd: ...``,
+    """
+    :class:`_CorruptChunk` for a failure reading ``chunk``, with the reason (``zstd: ...``,
     ``CRC mismatch``, ...).
     """
     name = type(exc).__name__
@@ -600,7 +606,8 @@ def _corrupt(chunk, offset, exc):
 
 
 def _chunk_records(chunk, offset, want_ids=None):
-    """The records inside ``chunk`` (decompressed, CRC checked); :class:`_CorruptChunk` if the
+    """
+    The records inside ``chunk`` (decompressed, CRC checked); :class:`_CorruptChunk` if the
     chunk cannot be read, with the reason.
     """
     try:
@@ -615,7 +622,8 @@ _MESSAGE_HEAD = struct.Struct('<HIQQ')  # channel_id, sequence, log_time, publis
 
 
 def _walk_records(data, start, end):
-    """``(opcode, body start, record end)`` of every record of ``data[start:end]`` in order. A
+    """
+    ``(opcode, body start, record end)`` of every record of ``data[start:end]`` in order. A
     record running past ``end`` raises ValueError (its length cannot be trusted).
     """
     pos = start
@@ -639,7 +647,8 @@ def _chunk_data(chunk):
 
 
 def _break_chunk(chunk, want_ids=None):
-    """The Schema, Channel and Message records of a chunk (others skipped), as the mcap
+    """
+    The Schema, Channel and Message records of a chunk (others skipped), as the mcap
     library's ``breakup_chunk`` returns them, with the message records unpacked by one struct
     call each instead of five stream reads (a third of a report's time on a long bag); messages
     of channels not in ``want_ids`` (None: all) are skipped unbuilt. A record running past the
@@ -663,7 +672,8 @@ def _break_chunk(chunk, want_ids=None):
 
 @dataclasses.dataclass
 class _ChunkTable:
-    """The message records of one decompressed chunk as arrays, in file order: channel id, log
+    """
+    The message records of one decompressed chunk as arrays, in file order: channel id, log
     time, and where each payload starts and ends in ``data`` (a uint8 array of the chunk).
     """
 
@@ -684,7 +694,8 @@ def _gather_le(arr, pos, n, dtype):
 
 
 def _index_entries(f, ci):
-    """``(channel ids, log times, record offsets)`` of a chunk from its message index records
+    """
+    ``(channel ids, log times, record offsets)`` of a chunk from its message index records
     (outside the chunk, uncompressed), or None if it has none or they are unreadable.
     """
     if not ci.message_index_offsets:
@@ -710,7 +721,8 @@ def _index_entries(f, ci):
 
 
 def _table_from_index(arr, entries):
-    """:class:`_ChunkTable` of the chunk bytes ``arr`` from its message index ``entries``, or
+    """
+    :class:`_ChunkTable` of the chunk bytes ``arr`` from its message index ``entries``, or
     None unless they describe every message record exactly: each indexed offset holds a message
     record of that channel and log time inside the chunk, and the bytes between them hold only
     other records (schemas, channels), so no message is missing from the index.
@@ -747,7 +759,8 @@ def _table_from_index(arr, entries):
 
 
 def _table_from_walk(arr):
-    """:class:`_ChunkTable` of the chunk bytes ``arr`` found record by record (a chunk without
+    """
+    :class:`_ChunkTable` of the chunk bytes ``arr`` found record by record (a chunk without
     usable message indexes); ValueError if a record is torn.
     """
     raw = arr.tobytes()
@@ -801,7 +814,8 @@ class BagMessage:
 
 @dataclasses.dataclass
 class MessageArrays:
-    """Messages of one topic as arrays: ``log_time`` [ns] (int64) and where each CDR payload
+    """
+    Messages of one topic as arrays: ``log_time`` [ns] (int64) and where each CDR payload
     lies in ``data`` (uint8; a whole chunk), message ``i`` being ``data[start[i]:end[i]]``.
     """
 
@@ -820,7 +834,8 @@ class MessageArrays:
 
 
 class BagReader:
-    """Read an MCAP file written by us, rosbag2 or anyone else.
+    """
+    Read an MCAP file written by us, rosbag2 or anyone else.
 
     A complete file is read through its summary and indexes (messages in log-time order). A file
     without a valid footer (killed writer, copy cut short) is scanned record by record up to the
@@ -928,7 +943,8 @@ class BagReader:
                 topics[name].count = n
 
     def _chunk_tables(self, f, summ, want_ids):
-        """``(chunk index, _ChunkTable)`` of every readable chunk holding a channel of
+        """
+        ``(chunk index, _ChunkTable)`` of every readable chunk holding a channel of
         ``want_ids`` (None: every chunk), in file order; a corrupt chunk is recorded (with the
         message count of its indexes) and skipped.
         """
@@ -958,7 +974,8 @@ class BagReader:
                      end_ns=ci.message_end_time)
 
     def _scan(self, validate_crcs=False):
-        """Yield (record, None) for every readable record; finally (None, problem or '').
+        """
+        Yield (record, None) for every readable record; finally (None, problem or '').
 
         Chunks are opened here, one by one: a corrupt chunk is skipped (and listed in the
         summary's ``damaged``, with the message count of the message indexes that follow it)
@@ -1075,7 +1092,8 @@ class BagReader:
         yield from msgs
 
     def message_arrays(self, topics) -> Iterator['MessageArrays']:
-        """The messages of ``topics`` as :class:`MessageArrays` pieces (each of one topic, in
+        """
+        The messages of ``topics`` as :class:`MessageArrays` pieces (each of one topic, in
         file order; a topic's messages in log-time order are its pieces' messages sorted
         stably by log time, as :meth:`messages` orders them). A complete file is read chunk by
         chunk through its indexes, a piece per chunk and topic, without building a Python
@@ -1113,7 +1131,8 @@ class BagReader:
                                 ends - lens, ends)
 
     def _indexed_messages(self, wanted, log_time_order):
-        """Messages through the summary's chunk indexes, one chunk at a time, so a corrupt
+        """
+        Messages through the summary's chunk indexes, one chunk at a time, so a corrupt
         chunk is skipped (and recorded) and every other chunk is still read. Log-time order
         across overlapping chunks: a message is released once no unread chunk can hold an
         earlier one (ties keep file order, as the mcap reader does).
@@ -1188,7 +1207,8 @@ class BagReader:
                                  rec.publish_time, rec.sequence, rec.data)
 
     def validate_crcs(self):
-        """Scan the whole file checking chunk and data-section CRCs; returns messages counted.
+        """
+        Scan the whole file checking chunk and data-section CRCs; returns messages counted.
         Raises :class:`BagReadError` on a mismatch or a torn record.
         """
         n = 0
@@ -1228,7 +1248,8 @@ def iter_messages(path, topics=None) -> Iterator[BagMessage]:
 
 
 def salvage(src, dst, overwrite=False):
-    """Copy every readable message of a truncated or damaged file into a new, finished ``dst``.
+    """
+    Copy every readable message of a truncated or damaged file into a new, finished ``dst``.
 
     Returns ``(messages copied, summary of src)``; the summary's ``truncated``/``problem`` and
     ``damaged`` say what was dropped. Raises :class:`BagReadError` if nothing is readable. The

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The control-performance metrics live in :mod:`auv_adrc_controller.metrics` (one module for
+"""
+The control-performance metrics live in :mod:`auv_adrc_controller.metrics` (one module for
 ``auv sim``, ``auv report``, the tuner, the loop studies and the benchmarks); this name is kept for
 existing imports.
 """

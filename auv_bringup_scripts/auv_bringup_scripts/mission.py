@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Missions as data: parse and validate a mission YAML, and step through it (pure; no rclpy).
+"""
+Missions as data: parse and validate a mission YAML, and step through it (pure; no rclpy).
 
 A mission is a list of steps, run in order by the mission player
 (:mod:`auv_bringup_scripts.nodes.mission_player`)::
@@ -70,7 +71,8 @@ class MissionError(SystemFileError):
 
 
 def measured_value(kind, state):
-    """The measured ``kind`` of an ``OdometryState`` (convert.parse_odometry): depth = z [m],
+    """
+    The measured ``kind`` of an ``OdometryState`` (convert.parse_odometry): depth = z [m],
     speed = surge u [m/s], heading = yaw ψ [rad].
     """
     if kind == 'depth':
@@ -315,7 +317,8 @@ def _plant_step(ck, raw, key, line):
 
 
 class MissionRunner:
-    """Steps through a :class:`Mission`; pure and clock-agnostic.
+    """
+    Steps through a :class:`Mission`; pure and clock-agnostic.
 
     Call :meth:`update` periodically with the mission time ``t`` [s] (0 at the start) and the
     measured values ``{kind: SI value}`` (may miss kinds not yet known). It returns

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""ROS message types by name, messages to/from plain data (``auv topic echo`` / ``auv topic pub``).
+"""
+ROS message types by name, messages to/from plain data (``auv topic echo`` / ``auv topic pub``).
 
 ``rosidl_runtime_py`` (``get_message``, ``set_message_fields``, ``message_to_yaml``) has no wheel
 on the package registry, and the installed Jazzy message classes do not check what is assigned
@@ -171,7 +172,8 @@ def _fill(msg, values, prefix):
 
 
 def fill_message(msg, values):
-    """Set the fields of ``msg`` from a mapping (parsed YAML); returns ``msg``.
+    """
+    Set the fields of ``msg`` from a mapping (parsed YAML); returns ``msg``.
 
     Raises ``ValueError`` naming the field path for an unknown field, a value of the wrong
     type, an integer out of range or an array of the wrong length.
@@ -187,7 +189,8 @@ def fill_message(msg, values):
 # ------------------------------------------------------------------------------ printing
 
 def value_to_plain(value, truncate_length=None):
-    """A field value (message, array, scalar) as plain Python data, arrays and strings cut
+    """
+    A field value (message, array, scalar) as plain Python data, arrays and strings cut
     after ``truncate_length`` with ``'...'``.
     """
     if is_message(value):

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Run a list of :class:`~auv_bringup_scripts.processes.ProcessSpec`: ``auv bringup``'s launcher.
+"""
+Run a list of :class:`~auv_bringup_scripts.processes.ProcessSpec`: ``auv bringup``'s launcher.
 
 What it does, and nothing else (the list itself is decided by :mod:`processes`):
 
@@ -118,7 +119,8 @@ def _contract_type(topic):
 
 
 class Orchestrator:
-    """Start, watch, respawn and stop the processes of one bringup.
+    """
+    Start, watch, respawn and stop the processes of one bringup.
 
     Parameters
     ----------
@@ -137,6 +139,7 @@ class Orchestrator:
     graph_check_s : float
         Seconds to look for nodes of the same names on the graph before starting (0: do not);
         if any is there, nothing is started and ``run()`` returns 1.
+
     """
 
     def __init__(self, specs, domain_id=None, out=None, color=None, ready_timeout=None,
@@ -201,7 +204,8 @@ class Orchestrator:
         return isolated_env(self.domain_id, extra=spec.env)
 
     def _carried_setpoints(self, child):
-        """``argv`` of a respawn: the controllers start with the setpoints they last reported
+        """
+        ``argv`` of a respawn: the controllers start with the setpoints they last reported
         active (parameter ``setpoint``, in a parameter file of their fully qualified names); the
         one-shot ``auv setpoint`` that sent them has exited, its latched sample with it.
         """
@@ -437,7 +441,8 @@ class Orchestrator:
         return self.exit_code
 
     def _already_running(self):
-        """Fully qualified names of the nodes to start that are on the graph already.
+        """
+        Fully qualified names of the nodes to start that are on the graph already.
 
         Discovery takes up to about a second on localhost, so the graph is watched for
         ``graph_check_s``. Once a clash shows up, the other running processes (each its own DDS

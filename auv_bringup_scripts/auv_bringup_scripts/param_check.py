@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Check node parameters given on the command line (``--set``) or in a system file against what
+"""
+Check node parameters given on the command line (``--set``) or in a system file against what
 the nodes declare, before any process starts (``auv bringup``, its ``--dry-run``, ``auv sim``).
 
 The tables are the nodes' own (no copy): :data:`auv_model.parameters.PLANT_PARAMETERS`,
@@ -37,7 +38,8 @@ _BUILTIN = [('use_sim_time', False, 'use /clock as the node clock', None, None, 
 
 
 def declarations(package, executable):
-    """``{name: row}`` of a project node's parameters, or None for a node this does not know
+    """
+    ``{name: row}`` of a project node's parameters, or None for a node this does not know
     (its parameters are then left to the node).
     """
     if (package, executable) == ('auv_model', 'plant'):
@@ -56,7 +58,8 @@ def loop_executables():
 
 
 def _file_values(params_files, node_name):
-    """Parameters of ``node_name`` in ROS parameter files (``/**`` and the node's own section),
+    """
+    Parameters of ``node_name`` in ROS parameter files (``/**`` and the node's own section),
     flattened with dots; unreadable files are skipped (the node reports them itself).
     """
     import yaml
@@ -83,7 +86,8 @@ def _file_values(params_files, node_name):
 
 
 def check_node(package, executable, node_name, given, params_files=(), wildcard=()):
-    """Problems ``[(parameter, message)]`` of the parameters ``given`` ({name: value}) to one
+    """
+    Problems ``[(parameter, message)]`` of the parameters ``given`` ({name: value}) to one
     node; names in ``wildcard`` came from ``*.name`` and may be undeclared (rclpy ignores an
     override nobody declares). Empty for a node :func:`declarations` does not know.
     """

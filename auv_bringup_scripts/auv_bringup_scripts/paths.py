@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Where installed ROS packages keep their executables and shared files (no rclpy).
+"""
+Where installed ROS packages keep their executables and shared files (no rclpy).
 
 ``ros2 run`` looks executables up in the ament index: a package is installed under a prefix of
 ``AMENT_PREFIX_PATH`` when ``<prefix>/share/ament_index/resource_index/packages/<pkg>`` exists
@@ -83,7 +84,8 @@ def ament_prefixes():
 
 
 def ament_packages():
-    """``{package: prefix}`` of every package registered in the ament index (first prefix wins).
+    """
+    ``{package: prefix}`` of every package registered in the ament index (first prefix wins).
 
     Read here rather than with ``ament_index_python.get_packages_with_prefixes``, which raises
     when ``AMENT_PREFIX_PATH`` is unset (the plain venv) and never searches the venv prefix.
@@ -143,7 +145,8 @@ def _source_share(package):
 
 
 def ros_packages():
-    """``{package: [executable, ...]}`` of every installed ROS package that has executables:
+    """
+    ``{package: [executable, ...]}`` of every installed ROS package that has executables:
     those of the ament index (``lib/<pkg>/``) and the console_scripts of pip-installed ones.
     """
     out = {}
@@ -177,7 +180,8 @@ def _installed_script(dist, executable):
 
 
 def find_executable(package, executable):
-    """The argv prefix that starts ``executable`` of ``package``.
+    """
+    The argv prefix that starts ``executable`` of ``package``.
 
     Looked up as ``ros2 run`` does first: ``<prefix>/lib/<package>/<executable>`` of the ament
     index. Otherwise the package's ``console_scripts`` entry point: the script its distribution
@@ -230,7 +234,8 @@ def share_dir(package):
 
 
 def output_problem(path, overwrite=False):
-    """Why ``path`` cannot be written as a new output file, or None: checked before a run starts
+    """
+    Why ``path`` cannot be written as a new output file, or None: checked before a run starts
     (``auv sim -o``/``--plot``, ``auv report``, ``auv bag repair``), so a long run never ends in
     an error about a file it could have refused at once.
     """

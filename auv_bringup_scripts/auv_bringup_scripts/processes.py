@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The system file as data: ``system.yaml`` -> ``[ProcessSpec, ...]`` (pure: no rclpy, no process).
+"""
+The system file as data: ``system.yaml`` -> ``[ProcessSpec, ...]`` (pure: no rclpy, no process).
 
 ``auv bringup`` is data first, like a launch file without the launch machinery: this module reads
 and validates the system file and returns the exact list of processes to start (argv, environment,
@@ -376,7 +377,8 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
                 mission=None, exit_when_done=False, resolver=None, share_dir=None,
                 log_level=None, base_dir=None, overwrite=False, overrides=(), sim_time=False,
                 foxglove=None, foxglove_host=None, compose=None):
-    """Validate a parsed system file and turn it into the ordered list of processes to run.
+    """
+    Validate a parsed system file and turn it into the ordered list of processes to run.
 
     Parameters
     ----------
@@ -396,6 +398,11 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
         Mission file (``--mission``): one mission player per vehicle, started last.
     exit_when_done : bool
         The mission players end bringup when they finish.
+    log_level : str, optional
+        ``--log-level``: the log level of every node and mission player (over the file's).
+    base_dir : str, optional
+        Folder that relative parameter files and ``$(dirname)`` resolve against (default: the
+        folder of ``source``).
     overwrite : bool
         Let the recorder replace an existing ``record`` file.
     overrides : sequence of (node, parameter, value)
@@ -405,7 +412,9 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
         ``use_sim_time:=true`` for every node and mission player (the plant publishes /clock).
     foxglove : int, optional
         ``--foxglove PORT``: serve the live Foxglove view on PORT (whatever the file's
-        ``foxglove.enabled``); ``foxglove_host`` (``--foxglove-host``) overrides the file's host.
+        ``foxglove.enabled``).
+    foxglove_host : str, optional
+        ``--foxglove-host``: the address the live view listens on (over the file's host).
     compose : bool, optional
         ``--compose`` / ``--no-compose``: run each vehicle's composable nodes (plant and
         controllers, :data:`auv_bringup_scripts.nodes.vehicle_container.COMPOSABLE`) as one
@@ -420,6 +429,7 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
     ------
     SystemFileError
         Listing every problem as ``file:line: key: message``.
+
     """
     resolver = resolver or _default_resolver
     share_dir = share_dir or paths.share_dir
@@ -545,7 +555,8 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
 
 
 def _check_parameters(ck, entries, overrides):
-    """The file's ``parameters:`` and the ``--set`` overrides of every node, checked against the
+    """
+    The file's ``parameters:`` and the ``--set`` overrides of every node, checked against the
     node's declared parameters (:mod:`auv_bringup_scripts.param_check`) before anything runs.
     """
     from auv_bringup_scripts import param_check
@@ -799,7 +810,8 @@ def _node_spec(entry, ns, label, initial, log_level):
 
 
 def _compose_vehicle(ck, specs, ns, multi, resolver):
-    """Replace the composable node specs of vehicle ``ns`` (the last ones of ``specs``) by one
+    """
+    Replace the composable node specs of vehicle ``ns`` (the last ones of ``specs``) by one
     ``vehicle_container`` spec; nodes that cannot be composed stay processes of their own.
 
     The container is respawned as a unit: it respawns if any member would, is required if any
@@ -833,7 +845,8 @@ def _compose_vehicle(ck, specs, ns, multi, resolver):
 
 
 def _own_node(resolver, package, executable):
-    """Resolve one of this package's own nodes; before its console_scripts line is installed
+    """
+    Resolve one of this package's own nodes; before its console_scripts line is installed
     (an editable install not re-run yet), fall back to ``python -m auv_bringup_scripts.nodes.X``.
     """
     try:
@@ -900,7 +913,8 @@ def _mission_spec(ck, conf, mission, ns, label, resolver, exit_when_done, defaul
 
 
 def _foxglove_conf(ck, system, port, host):
-    """The ``foxglove`` key merged with ``--foxglove [PORT]`` / ``--foxglove-host``; ``None`` if
+    """
+    The ``foxglove`` key merged with ``--foxglove [PORT]`` / ``--foxglove-host``; ``None`` if
     the live view is off.
     """
     from auv_bringup_scripts.foxglove_bridge import DEFAULT_HOST, DEFAULT_PORT
@@ -929,7 +943,8 @@ def _foxglove_conf(ck, system, port, host):
 
 
 def _foxglove_spec(ck, conf, resolver, defaults):
-    """The live-view bridge: optional (never required, never respawned: a viewer that cannot
+    """
+    The live-view bridge: optional (never required, never respawned: a viewer that cannot
     start, e.g. on a port in use, must not stop the vehicle), started after the vehicle nodes.
     """
     try:

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Process primitives shared by bringup, the CLI and the test fixtures.
+"""
+Process primitives shared by bringup, the CLI and the test fixtures.
 
 Every child is started in its own session (so it leads its own process group and a signal to
 the group reaches its children too) with the isolation environment of :func:`isolated_env`.
@@ -33,7 +34,8 @@ ISOLATION = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
 
 
 def isolated_env(domain_id=None, base=None, extra=None):
-    """A copy of ``base`` (default ``os.environ``) with the isolation settings enforced.
+    """
+    A copy of ``base`` (default ``os.environ``) with the isolation settings enforced.
 
     ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` is forced unless the caller explicitly passes a
     different value in ``extra`` (only tests that create their own network namespaces do).
@@ -49,7 +51,8 @@ def isolated_env(domain_id=None, base=None, extra=None):
 
 
 def _parent_death_signal(sig):
-    """A ``preexec_fn`` asking Linux to send ``sig`` to the child when its parent dies.
+    """
+    A ``preexec_fn`` asking Linux to send ``sig`` to the child when its parent dies.
 
     libc is loaded here, in the parent: the child of a threaded parent must not import anything.
     """
@@ -70,7 +73,8 @@ _LOCKS = {}
 
 
 def allocate_domain(start=None):
-    """Lock and return a ROS_DOMAIN_ID that no other user of this function on the machine holds.
+    """
+    Lock and return a ROS_DOMAIN_ID that no other user of this function on the machine holds.
 
     The lock is an ``flock`` on ``<tmp>/auv-adrc-ros-domain-<id>.lock``, released by
     :func:`release_domain` or when the process ends (so a crashed run frees its domain).
@@ -102,7 +106,8 @@ def release_domain(dom):
 
 
 def start_process(argv, env=None, stdout=None, stderr=None, cwd=None, parent_death_signal=None):
-    """Start ``argv`` as the leader of a new process group; return the ``Popen``.
+    """
+    Start ``argv`` as the leader of a new process group; return the ``Popen``.
 
     ``parent_death_signal`` (e.g. ``signal.SIGTERM``, Linux only) is sent to the child if the
     starting thread's process dies without stopping it (a supervisor killed with -9); start such
@@ -150,7 +155,8 @@ def _signal_group(pgid, sig):
 
 
 def stop_process(proc, sigint_timeout=5.0, sigterm_timeout=3.0, on_signal=None, sigint=True):
-    """End ``proc`` and its process group: SIGINT, then SIGTERM, then SIGKILL.
+    """
+    End ``proc`` and its process group: SIGINT, then SIGTERM, then SIGKILL.
 
     Returns the exit code of the leader (negative signal number when killed by a signal).
     Waits until no member of the group is alive, so nothing is left behind. ``on_signal``, if

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The MCAP recorder: raw subscriptions written through :mod:`auv_bringup_scripts.mcap_io`.
+"""
+The MCAP recorder: raw subscriptions written through :mod:`auv_bringup_scripts.mcap_io`.
 
 Functional core (topic selection, QoS matching, options) is pure and lives here; the rclpy shell,
 :class:`auv_bringup_scripts.nodes.recorder.RecorderNode` and the process-level driver
@@ -77,7 +78,8 @@ def resolve_topic(name, namespace='/'):
 
 
 def select_topics(available, config, namespace='/'):
-    """Which of ``available`` ({name: [types]}) to record; returns {name: type}.
+    """
+    Which of ``available`` ({name: [types]}) to record; returns {name: type}.
 
     Raises nothing; a topic with several types keeps the first (rosbag2 cannot record two).
     """
@@ -102,7 +104,8 @@ def select_topics(available, config, namespace='/'):
 
 
 def match_qos(publishers):
-    """Subscription policy for the given publisher QoS (list of (reliability, durability) strs).
+    """
+    Subscription policy for the given publisher QoS (list of (reliability, durability) strs).
 
     rosbag2's rule: best effort if any publisher is best effort; transient local only if every
     publisher is transient local (a volatile publisher cannot serve a transient-local reader).
@@ -115,7 +118,8 @@ def match_qos(publishers):
 
 
 def offered_specs(name, publishers):
-    """The QosSpec list for the channel metadata (one per publisher). Discovery reports no history
+    """
+    The QosSpec list for the channel metadata (one per publisher). Discovery reports no history
     depth (``unknown``/0), so the depth is the contract's for contract topics, else 10.
     """
     try:
@@ -126,7 +130,8 @@ def offered_specs(name, publishers):
 
 
 def run_from_args(args, ros_args=(), label='recorder'):
-    """Validate parsed ``add_record_arguments`` options and record; the exit code (2 if invalid).
+    """
+    Validate parsed ``add_record_arguments`` options and record; the exit code (2 if invalid).
 
     Shared by the ``recorder`` node entry point and ``auv bag record``.
     """

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Run report from an MCAP file: time series, metrics table, PNG plots, CSV export.
+"""
+Run report from an MCAP file: time series, metrics table, PNG plots, CSV export.
 
 Works on files of the ROS recorder and of ``auv sim`` (same topics and types). All times are the
 messages' ``log_time`` relative to the first message of the run, so every series shares one time
@@ -83,7 +84,8 @@ def fin_limits():
 
 
 def disturbance_label(labels):
-    """Index of the total-disturbance estimate among debug labels, or None.
+    """
+    Index of the total-disturbance estimate among debug labels, or None.
 
     Prefers ``eso_z3`` (auv_adrc_controller's layout), then any label naming z3 or a
     disturbance; labels are matched case-insensitively.
@@ -132,7 +134,8 @@ def _kind(key):
 
 
 def _decode_arrays(kind, arrays):
-    """The fields of every message of a :class:`~auv_bringup_scripts.mcap_io.MessageArrays`
+    """
+    The fields of every message of a :class:`~auv_bringup_scripts.mcap_io.MessageArrays`
     piece, read at once (:mod:`auv_bringup_scripts.cdr`'s vectorised readers); the stamp is
     None for unstamped types.
     """
@@ -146,7 +149,8 @@ def _decode_arrays(kind, arrays):
 
 
 def _decode_message(kind, data):
-    """The same fields as :func:`_decode_arrays` of one message, with the per-message readers:
+    """
+    The same fields as :func:`_decode_arrays` of one message, with the per-message readers:
     the reference the vectorised path is checked against (``load_run(reference=True)``).
     """
     if kind == 'odometry':
@@ -166,7 +170,8 @@ def _decode_message(kind, data):
 
 
 def _merge(kind, pieces):
-    """One table of a series from its decoded pieces [(log times, fields)] in file order,
+    """
+    One table of a series from its decoded pieces [(log times, fields)] in file order,
     sorted stably by log time (the order of :meth:`BagReader.messages`).
     """
     log = np.concatenate([lt for lt, _f in pieces])
@@ -216,7 +221,8 @@ def _read_series(path, reader, want):
 
 
 def _read_series_reference(path, reader, want):
-    """:func:`_read_series` message by message (:meth:`BagReader.messages` and the per-message
+    """
+    :func:`_read_series` message by message (:meth:`BagReader.messages` and the per-message
     CDR readers): the straightforward reference of the equivalence test.
     """
     by_topic = {v: k for k, v in want.items()}
@@ -259,7 +265,8 @@ MIXED_TIME_BASE_S = 60.0
 
 
 def _check_time_base(path, offsets):
-    """Refuse a bag whose series are on different clocks (:class:`ReportError`).
+    """
+    Refuse a bag whose series are on different clocks (:class:`ReportError`).
 
     ``offsets`` maps topic -> ``sample time - log time`` [ns] of its messages (0 for unstamped
     ones, whose sample time is the log time). Within one clock every topic's median offset is
@@ -282,7 +289,8 @@ def _check_time_base(path, offsets):
 
 
 def load_run(path, namespace=None, reader=None, reference=False):
-    """Read the series the report needs. Raises :class:`ReportError` if ground truth is absent.
+    """
+    Read the series the report needs. Raises :class:`ReportError` if ground truth is absent.
 
     Only the fields used are read, straight from the CDR bytes (:mod:`auv_bringup_scripts.cdr`),
     every message of a chunk at once with numpy (:meth:`BagReader.message_arrays`): a 10-minute
@@ -374,7 +382,8 @@ def load_run(path, namespace=None, reader=None, reference=False):
 
 
 def run_from_sim(res, path=''):
-    """The :class:`RunData` of an ``auv sim`` run (:class:`auv_bringup_scripts.sim.SimResult`),
+    """
+    The :class:`RunData` of an ``auv sim`` run (:class:`auv_bringup_scripts.sim.SimResult`),
     as a recording of it would load: ground truth at every control period, each setpoint as its
     changes, the applied actuators and the controllers' commands; no measured odometry and no
     ESO debug (the result does not hold them). ``path`` names the run in the figure title.
@@ -402,7 +411,8 @@ def _ref(run, key):
 
 
 def compute_metrics(run, band_pct=2.0):
-    """{'depth': {...}, 'speed': {...}, 'heading': {...}, 'stern_plane': {...}, 'rudder': {...},
+    """
+    {'depth': {...}, 'speed': {...}, 'heading': {...}, 'stern_plane': {...}, 'rudder': {...},
     'propeller': {...}} from the ground truth and the actuator states (commands if no state).
     """
     from auv_model.params import Remus100Params
@@ -439,7 +449,8 @@ STEP_COLUMNS = (('loop', 'loop', None), ('step', 'step', None), ('t_step', 't [s
 
 
 def step_metrics(run, band_pct=2.0):
-    """Metrics of every setpoint change of every loop (ground truth), in time order per loop:
+    """
+    Metrics of every setpoint change of every loop (ground truth), in time order per loop:
     dicts with loop, step (1-based), t_step [s], start and ref (setpoint before / after; the
     first step starts from the value at its time), rise_s (10-90 %), overshoot_pct, settling_s
     (nan if not settled before the next step), iae over the step's window; headings in rad.
@@ -548,7 +559,8 @@ _NON_FINITE_CELL = re.compile(r'(?<![^,\n])-?(?:nan|inf)(?![^,\r])')
 
 
 def write_csv(run, path):
-    """The :func:`csv_columns` as CSV (``%.9g``, empty cell = not defined), formatted a row at a
+    """
+    The :func:`csv_columns` as CSV (``%.9g``, empty cell = not defined), formatted a row at a
     time by numpy.
     """
     cols = csv_columns(run)
@@ -572,7 +584,8 @@ def track_distance(run):
 
 
 def run_labels(paths, labels=None):
-    """Legend names of the runs: ``labels`` if given (one per path), else each file's name
+    """
+    Legend names of the runs: ``labels`` if given (one per path), else each file's name
     without its extension (the whole path where two names would be the same).
     """
     import os
@@ -586,7 +599,8 @@ def run_labels(paths, labels=None):
 
 
 def multi_metrics_rows(items):
-    """Table rows of several runs, ``items`` = [(label, mets)]: each metrics row of
+    """
+    Table rows of several runs, ``items`` = [(label, mets)]: each metrics row of
     :func:`metrics_rows` once per run, with a leading run column; header rows keep their place.
     """
     per_run = [(label, metrics_rows(m)) for label, m in items]
@@ -619,7 +633,8 @@ def plot_runs(items, path, title=None):
 
 
 def report_figure(items, title=None):
-    """The matplotlib figure of :func:`plot_runs`. One run: ground truth, measurement and
+    """
+    The matplotlib figure of :func:`plot_runs`. One run: ground truth, measurement and
     commands in fixed colours; several: one colour per run (ground truth and applied actuator),
     a legend naming each run and a metrics table with a row per run and loop.
     """

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Confirmed setpoints: publish ``setpoint/<loop>`` and follow what the targeted controller says.
+"""
+Confirmed setpoints: publish ``setpoint/<loop>`` and follow what the targeted controller says.
 
 One implementation for ``auv setpoint`` (:mod:`auv_bringup_scripts.verbs.setpoint`, steps and
 ``--ramp``) and the mission player (:mod:`auv_bringup_scripts.nodes.mission_player`).
@@ -109,7 +110,8 @@ class SetpointLink:
         return self.controller in _node_names(self.node)
 
     def outcome(self, timeout):
-        """Where the last sent value stands; ``failed`` once ``timeout`` s passed without an
+        """
+        Where the last sent value stands; ``failed`` once ``timeout`` s passed without an
         answer (counted from the send, or from the controller's appearance if it came later).
         """
         if self.value is None:
@@ -159,7 +161,8 @@ class SetpointLink:
 
 
 class SetpointLinks:
-    """The links of several loops of one vehicle (the node's namespace), sharing one /diagnostics
+    """
+    The links of several loops of one vehicle (the node's namespace), sharing one /diagnostics
     subscription.
     """
 

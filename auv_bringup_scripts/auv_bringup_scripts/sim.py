@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Headless scenario runner behind ``auv sim``: the same cores as the ROS nodes, in-process.
+"""
+Headless scenario runner behind ``auv sim``: the same cores as the ROS nodes, in-process.
 
 :func:`run` builds a scenario's plant and loops and steps them through the closed-loop engine
 (:mod:`auv_adrc_controller.engine`): one step does exactly what one lockstep step of the ROS graph
@@ -249,7 +250,8 @@ class SimResult:
         return float(self.t[-1] - self.t[0] + self.scenario.period) / max(self.wall_s, 1e-12)
 
     def metrics(self):
-        """Per-loop tracking metrics, settling band from the loop registry, and per-actuator effort
+        """
+        Per-loop tracking metrics, settling band from the loop registry, and per-actuator effort
         (:func:`auv_adrc_controller.metrics.actuator_metrics`), the functions of ``auv report``.
         """
         from auv_adrc_controller import metrics as M
@@ -273,7 +275,8 @@ class SimResult:
 
 
 def measured(res, kind):
-    """The ground-truth value loop ``kind`` controls in a :class:`SimResult`: depth [m], surge
+    """
+    The ground-truth value loop ``kind`` controls in a :class:`SimResult`: depth [m], surge
     speed [m/s] or heading [rad].
     """
     if kind == 'depth':
@@ -305,7 +308,8 @@ def initial_state(scn):
 
 
 def environment(scn, mean=None):
-    """``(CurrentModel, SensorNoise or None)`` of a scenario; ``mean`` replaces its mean
+    """
+    ``(CurrentModel, SensorNoise or None)`` of a scenario; ``mean`` replaces its mean
     current.
     """
     from auv_model.environment import CurrentModel, SensorNoise
@@ -362,7 +366,8 @@ class BackendError(ScenarioError):
 
 
 def run(scn, record=None, overrides=None, overwrite=False, progress=None, backend='auto'):
-    """Simulate ``scn``; optionally write the MCAP file ``record``. Returns a :class:`SimResult`.
+    """
+    Simulate ``scn``; optionally write the MCAP file ``record``. Returns a :class:`SimResult`.
 
     ``overrides`` maps loop -> parameter overrides (e.g. ``{'depth': {'controller': 'pid'}}``).
     A run whose state diverges (non-finite, or deeper than 1000 m) stops early with
@@ -413,7 +418,8 @@ def result(scn, trace):
 
 
 def signals(res):
-    """The recorded signals of a :class:`SimResult` by name (``position.depth``, ``command.speed``,
+    """
+    The recorded signals of a :class:`SimResult` by name (``position.depth``, ``command.speed``,
     ``actuator.rudder``, ...), each an (N,) array.
     """
     out = {'t': res.t}
@@ -427,7 +433,8 @@ def signals(res):
 
 
 def compare(scn, overrides=None):
-    """Run ``scn`` on the python and the compiled backend; returns ``(diff, python, compiled)``.
+    """
+    Run ``scn`` on the python and the compiled backend; returns ``(diff, python, compiled)``.
 
     ``diff`` maps each signal of :func:`signals` to the largest absolute difference between the
     two runs (both NaN counts as equal; runs of different length or stability give ``inf``).
@@ -449,7 +456,8 @@ def compare(scn, overrides=None):
 
 
 class _Recorder:
-    """Writes a run with the ROS recorder's layout (topics and types of DESIGN.md; frames and
+    """
+    Writes a run with the ROS recorder's layout (topics and types of DESIGN.md; frames and
     odom covariance as the plant node in the root namespace publishes them).
     """
 

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Paper-style figures of simulated runs (matplotlib, Agg backend; no display needed).
+"""
+Paper-style figures of simulated runs (matplotlib, Agg backend; no display needed).
 
 * :func:`plot_runs` -- depth, pitch and stern plane of several runs (one per controller) on one
   figure, the layout of the depth-control comparisons in the ADRC-for-AUV literature; used by
@@ -41,7 +42,8 @@ def _pyplot():
 
 
 def plot_runs(results, png_path, title=None):
-    """Depth, pitch and stern plane of ``results`` (``{name: SimResult}``) on one figure.
+    """
+    Depth, pitch and stern plane of ``results`` (``{name: SimResult}``) on one figure.
 
     Parameters
     ----------
@@ -56,6 +58,7 @@ def plot_runs(results, png_path, title=None):
     -------
     str
         ``png_path``.
+
     """
     plt = _pyplot()
     fig, axes = plt.subplots(3, 1, figsize=(8.0, 8.0), sharex=True)
@@ -92,7 +95,8 @@ def plot_runs(results, png_path, title=None):
 
 
 def plot_td_comparison(signals, png_path, title='Tracking differentiators'):
-    """TD comparison figure.
+    """
+    TD comparison figure.
 
     Parameters
     ----------
@@ -101,11 +105,14 @@ def plot_td_comparison(signals, png_path, title='Tracking differentiators'):
         ``v_true``, ``dv_true`` and ``td``: ``{td name: (x1, x2)}``.
     png_path : str
         Output PNG file.
+    title : str
+        Figure title.
 
     Returns
     -------
     str
         ``png_path``.
+
     """
     plt = _pyplot()
     names = list(signals)
@@ -146,7 +153,8 @@ _DIST_COLUMNS = (('iae', 'IAE', {'depth': 'm s', 'speed': 'm', 'heading': 'rad s
 
 
 def _box_panel(ax, names, samples):
-    """Box plot (whiskers 1.5 IQR) of each family's finite values, every value as a dot; the
+    """
+    Box plot (whiskers 1.5 IQR) of each family's finite values, every value as a dot; the
     tick label counts the values that are not finite (a run that never settled).
     """
     rng = np.random.default_rng(0)  # dot jitter only
@@ -166,7 +174,8 @@ def _box_panel(ax, names, samples):
 
 
 def plot_distributions(runs, png_path, title=None):
-    """Distributions of Monte Carlo metrics per controller family, one box per family.
+    """
+    Distributions of Monte Carlo metrics per controller family, one box per family.
 
     Parameters
     ----------
@@ -175,6 +184,8 @@ def plot_distributions(runs, png_path, title=None):
         Unstable runs are left out (and counted in the title).
     png_path : str
         Output PNG file.
+    title : str, optional
+        Figure title (default ``'Monte Carlo'``); a second line gives the runs per family.
 
     A row per loop with a setpoint (IAE, overshoot [%], settling time [s]; of the largest
     setpoint step, :func:`auv_adrc_controller.metrics.tracking_metrics`) and a row of fin
@@ -185,6 +196,7 @@ def plot_distributions(runs, png_path, title=None):
     -------
     str
         ``png_path``.
+
     """
     plt = _pyplot()
     names = list(runs)

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Fair automated tuning of every controller family on the nominal model.
+"""
+Fair automated tuning of every controller family on the nominal model.
 
 One procedure for all families, so a comparison between them measures the controllers, not the
 effort spent tuning each one:
@@ -137,7 +138,8 @@ def run_scenario(scn, overrides, backend=DEFAULT_BACKEND):
 
 
 def environment_of(scenario):
-    """The disturbance part of a scenario (a ``sim.Scenario``) that :func:`tune_loop` can add to
+    """
+    The disturbance part of a scenario (a ``sim.Scenario``) that :func:`tune_loop` can add to
     its tuning scenarios: ``{'noise', 'seed', 'current'}`` with the Gauss-Markov current only.
     """
     gm = {k: v for k, v in scenario.current.items() if k in ('gm_sigma', 'gm_tau')}
@@ -145,7 +147,8 @@ def environment_of(scenario):
 
 
 def tuning_scenario(kind, scenario=None, environment=None):
-    """The validated tuning scenario of loop ``kind`` (or ``scenario``, a scenario dict), with the
+    """
+    The validated tuning scenario of loop ``kind`` (or ``scenario``, a scenario dict), with the
     ``environment`` of :func:`environment_of` added.
     """
     from auv_bringup_scripts import sim
@@ -221,7 +224,8 @@ def _bounds(space, d0):
 
 def tune_loop(family, kind, budget=DEFAULT_BUDGET, fixed=None, backend=DEFAULT_BACKEND,
               scenario=None, log=None, environment=None):
-    """Tune one loop of one family; returns a dict with the values, costs and evaluations.
+    """
+    Tune one loop of one family; returns a dict with the values, costs and evaluations.
 
     ``fixed`` maps other loops to the overrides held during the runs (e.g. already tuned
     loops); ``scenario`` replaces the default tuning scenario (a scenario dict);

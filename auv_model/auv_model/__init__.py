@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""6-DOF nonlinear REMUS 100 model (Prestero 2001 / Fossen 2021), pure numpy/numba, no rclpy.
+"""
+6-DOF nonlinear REMUS 100 model (Prestero 2001 / Fossen 2021), pure numpy/numba, no rclpy.
 
 Modules (import them directly; this package file imports nothing heavy):
 

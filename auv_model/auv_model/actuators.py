@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Actuator dynamics: fin servos and propeller, with limits whose activity is *reported*.
+"""
+Actuator dynamics: fin servos and propeller, with limits whose activity is *reported*.
 
 Each fin (stern plane δs, rudder δr) is a first-order servo (time constant T_δ) with a position
 limit ±δ_max and a rate limit |δ̇| ≤ δ̇_max; the propeller shaft speed is first order (T_n) with
@@ -48,13 +49,15 @@ def _servo(a, c, amax, rate, tau, dt):
 
 
 def actuator_update(act, cmd, params, dt):
-    """Advance actual actuator values ``act`` = [δs, δr, n] toward ``cmd`` over ``dt``.
+    """
+    Advance actual actuator values ``act`` = [δs, δr, n] toward ``cmd`` over ``dt``.
 
     Parameters
     ----------
     act, cmd : array_like, shape (3,)
         Actual and commanded [δs, δr, n] [rad, rad, rad/s].
     params : Remus100Params
+        Fin position and rate limits and time constant, shaft-speed limit and time constant.
     dt : float
         Step [s], > 0.
 
@@ -62,6 +65,7 @@ def actuator_update(act, cmd, params, dt):
     -------
     new_act : ndarray, shape (3,)
     position_saturated, rate_saturated : tuple of bool, length 3
+
     """
     act = np.asarray(act, dtype=float)
     cmd = np.asarray(cmd, dtype=float)

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Batch simulation: N vehicles at once, each with its own parameters (Monte Carlo campaigns).
+"""
+Batch simulation: N vehicles at once, each with its own parameters (Monte Carlo campaigns).
 
 Arrays have a leading vehicle axis: states ``X`` (N, 13), actuators ``A`` (N, 3), commands
 ``CMD`` (N, 3), packed parameters ``PP`` (N, :data:`~auv_model.fast.N_PARAMS`) from
@@ -92,12 +93,14 @@ def _batch_run(X, A, CMD, PP, VC, dt, n_steps, counts):
 
 
 def batch_simulate(X, A, CMD, PP, VC, dt, n_steps):
-    """Advance N vehicles by ``n_steps`` steps of ``dt`` with constant commands and currents.
+    """
+    Advance N vehicles by ``n_steps`` steps of ``dt`` with constant commands and currents.
 
     Returns
     -------
     X_new : (N, 13), A_new : (N, 3), saturation_counts : (N, 3) int
         New arrays; the inputs are not modified.
+
     """
     X, A, CMD, PP, VC = _check(X, A, CMD, PP, VC)
     if not dt > 0 or int(n_steps) < 0:
@@ -116,7 +119,8 @@ def batch_step(X, A, CMD, PP, VC, dt):
 
 
 class BatchPlant:
-    """N independent vehicles stepped together (truth only; no sensor noise).
+    """
+    N independent vehicles stepped together (truth only; no sensor noise).
 
     Parameters
     ----------
@@ -124,6 +128,7 @@ class BatchPlant:
     X0 : (N, 13) initial states
     dt : float
     current_ned : (N, 3) or (3,), optional constant current per vehicle
+
     """
 
     def __init__(self, params_list, X0, dt=0.005, current_ned=None):

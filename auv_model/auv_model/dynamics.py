@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Reference 6-DOF dynamics of the REMUS 100, written term by term for reading.
+"""
+Reference 6-DOF dynamics of the REMUS 100, written term by term for reading.
 
 The model is Fossen's vector form with Prestero's coefficients:
 
@@ -49,6 +50,7 @@ References
 .. [2] T. I. Fossen, *Handbook of Marine Craft Hydrodynamics and Motion Control*, 2nd ed.,
    Wiley, 2021: Ch. 3 (M_RB, C_RB), Ch. 4 (restoring forces g(η)), Ch. 6 (added mass M_A and
    its Coriolis matrix C_A), Ch. 10 (ocean currents, relative velocity).
+
 """
 from __future__ import annotations
 
@@ -82,7 +84,8 @@ ALL_TERMS = ModelTerms()
 
 
 def rigid_body_mass_matrix(p):
-    """M_RB about the origin (CB): [[m I, −m S(r_g)], [m S(r_g), I_o]] (Fossen 2021, Ch. 3).
+    """
+    M_RB about the origin (CB): [[m I, −m S(r_g)], [m S(r_g), I_o]] (Fossen 2021, Ch. 3).
 
     Prestero's inertias are about the CB (Table 2.3) with zero products of inertia.
     """
@@ -97,7 +100,8 @@ def rigid_body_mass_matrix(p):
 
 
 def added_mass_matrix(p):
-    """M_A = −[∂τ/∂ν̇] with Prestero's added masses (Prestero §4.3, Table C.5).
+    """
+    M_A = −[∂τ/∂ν̇] with Prestero's added masses (Prestero §4.3, Table C.5).
 
     Non-zero entries: the diagonal, Y_ṙ / N_v̇ (sway–yaw) and Z_q̇ / M_ẇ (heave–pitch).
     """
@@ -122,7 +126,8 @@ def _mass_matrix_cached(p):
 
 
 def coriolis_rigid_body(p, nu):
-    """C_RB(ν), linear-velocity-independent form (Fossen 2021, Ch. 3).
+    """
+    C_RB(ν), linear-velocity-independent form (Fossen 2021, Ch. 3).
 
     C_RB = [[m S(ν2), −m S(ν2) S(r_g)], [m S(r_g) S(ν2), −S(I_o ν2)]]. With this form the rigid
     body terms can be evaluated with the relative velocity ν_r when the current is irrotational
@@ -141,7 +146,8 @@ def coriolis_rigid_body(p, nu):
 
 
 def coriolis_added_mass(p, nu_r):
-    """C_A(ν_r) from M_A (Fossen 2021, Ch. 6, added-mass Coriolis theorem).
+    """
+    C_A(ν_r) from M_A (Fossen 2021, Ch. 6, added-mass Coriolis theorem).
 
     C_A = [[0, −S(A11 ν1 + A12 ν2)], [−S(A11 ν1 + A12 ν2), −S(A21 ν1 + A22 ν2)]] with the
     symmetrised M_A. It contains the Munk moment (M_uwa, N_uva of Prestero §4.4, C.8) and every
@@ -160,7 +166,8 @@ def coriolis_added_mass(p, nu_r):
 
 
 def damping_forces(p, nu_r):
-    """Quadratic drag as a *force* vector (right-hand side sign), i.e. −D_q(ν_r) ν_r.
+    """
+    Quadratic drag as a *force* vector (right-hand side sign), i.e. −D_q(ν_r) ν_r.
 
     Axial drag X_uu u|u| (Prestero §4.2.1); crossflow drag Y_vv v|v| + Y_rr r|r|,
     Z_ww w|w| + Z_qq q|q|, M_ww w|w| + M_qq q|q|, N_vv v|v| + N_rr r|r| (Prestero §4.2.2); rolling
@@ -178,7 +185,8 @@ def damping_forces(p, nu_r):
 
 
 def lift_forces(p, nu_r):
-    """Body lift and fin lift from body motion as a force vector (right-hand side sign).
+    """
+    Body lift and fin lift from body motion as a force vector (right-hand side sign).
 
     Body lift (Prestero §4.4, Table C.4): Y_uvl uv, Z_uwl uw, M_uwl uw, N_uvl uv. Fin lift due to
     the fins' angle of attack from v, w, q, r (Prestero §4.5, Table C.10): Y_uvf uv, Y_urf ur,
@@ -196,7 +204,8 @@ def lift_forces(p, nu_r):
 
 
 def submerged_fraction(depth, diameter):
-    """Fraction of the hull under water when its centre of buoyancy is at ``depth`` [m].
+    """
+    Fraction of the hull under water when its centre of buoyancy is at ``depth`` [m].
 
     Not in Prestero (his model is always submerged): a simple surface model so that the buoyant
     vehicle floats at the surface instead of flying out of the water when it surfaces (the REMUS
@@ -210,7 +219,8 @@ def submerged_fraction(depth, diameter):
 
 
 def restoring_forces(p, rot, depth=np.inf):
-    """g(η) (left-hand side sign) from the body→NED rotation ``rot`` (Fossen 2021, Ch. 4).
+    """
+    g(η) (left-hand side sign) from the body→NED rotation ``rot`` (Fossen 2021, Ch. 4).
 
     f_G = Rᵀ[0, 0, W], f_B = −Rᵀ[0, 0, B], g = −[f_G + f_B ; r_g × f_G + r_b × f_B]. With
     R = J1(φ, θ, ψ) this is Prestero's §4.1 hydrostatics (X_HS = −(W − B) sin θ, …). Near the
@@ -223,7 +233,8 @@ def restoring_forces(p, rot, depth=np.inf):
 
 
 def control_forces(p, nu_r, act):
-    """τ from fins and propeller (Prestero §4.5 fin lift, §4.6 propulsion; reference §1.7).
+    """
+    τ from fins and propeller (Prestero §4.5 fin lift, §4.6 propulsion; reference §1.7).
 
     Fins: Y = Y_uudr u² δr, Z = Z_uuds u² δs, M = M_uuds u² δs, N = N_uudr u² δr with u the
     relative surge speed (Prestero's signs: +δs nose down, +δr yaw to port). Propeller:
@@ -277,7 +288,8 @@ def _check(x, u, current_ned):
 
 
 def derivatives(t, x, u, params, current_ned=None, terms=ALL_TERMS):
-    """ẋ of the 13-state model (python-control style ``updfcn(t, x, u, params)``).
+    """
+    ẋ of the 13-state model (python-control style ``updfcn(t, x, u, params)``).
 
     Parameters
     ----------
@@ -288,6 +300,7 @@ def derivatives(t, x, u, params, current_ned=None, terms=ALL_TERMS):
     u : array_like, shape (3,)
         Actual actuator values ``[δs, δr, n]`` [rad, rad, rad/s].
     params : Remus100Params
+        The vehicle's rigid-body, hydrodynamic and actuator coefficients.
     current_ned : array_like, shape (3,), optional
         Ocean current velocity in NED [m/s], constant over the step; None = no current.
     terms : ModelTerms
@@ -298,6 +311,7 @@ def derivatives(t, x, u, params, current_ned=None, terms=ALL_TERMS):
     ndarray, shape (13,)
         A new array; the inputs are not modified. The quaternion derivative is T(q)ω without a
         normalisation term: normalise after each step (see :mod:`auv_model.integrators`).
+
     """
     x, u, vc = _check(x, u, current_ned)
     q = x[QUAT] / np.linalg.norm(x[QUAT])

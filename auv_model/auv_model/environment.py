@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Environment: ocean current (NED) and the sensor-noise model of what the plant publishes.
+"""
+Environment: ocean current (NED) and the sensor-noise model of what the plant publishes.
 
 Randomness always comes from a ``numpy.random.Generator`` passed in by the caller, so runs are
 reproducible from a seed and the truth stays separate from the measurement.
@@ -64,7 +65,8 @@ def _vec3(name, v):
 
 @dataclass(frozen=True)
 class CurrentModel:
-    """Ocean current in NED: constant ``mean`` plus optional Gauss-Markov part.
+    """
+    Ocean current in NED: constant ``mean`` plus optional Gauss-Markov part.
 
     Parameters
     ----------
@@ -74,6 +76,7 @@ class CurrentModel:
         Stationary std of the Gauss-Markov part per axis [m/s]; 0 disables it.
     time_constant : float
         Correlation time T_c [s], > 0.
+
     """
 
     mean: np.ndarray = field(default_factory=lambda: np.zeros(3))
@@ -107,7 +110,8 @@ class CurrentModel:
         return self.path(b, dt, rng, 1)[0]
 
     def path(self, b, dt, rng, n):
-        """The next ``n`` Gauss-Markov states b_{k+1} .. b_{k+n} after ``b`` (array (n, 3)).
+        """
+        The next ``n`` Gauss-Markov states b_{k+1} .. b_{k+n} after ``b`` (array (n, 3)).
 
         Draws ``3 n`` standard normals from ``rng`` (none when inactive).
         """
@@ -125,7 +129,8 @@ class CurrentModel:
 
 @dataclass(frozen=True)
 class SensorNoise:
-    """White noise + bias per published channel (all std in SI units, ≥ 0).
+    """
+    White noise + bias per published channel (all std in SI units, ≥ 0).
 
     Parameters
     ----------
@@ -141,6 +146,7 @@ class SensorNoise:
         Fixed offsets (depth: scalar) added to every measurement.
     bias_std_* : float or (3,)
         Std of a random bias drawn once per run.
+
     """
 
     position_std: float = 0.0
@@ -174,7 +180,8 @@ class SensorNoise:
             object.__setattr__(self, name, v)
 
     def covariance(self):
-        """``(pose, twist)`` covariances (6, 6) of a measurement, as ``nav_msgs/Odometry`` carries
+        """
+        ``(pose, twist)`` covariances (6, 6) of a measurement, as ``nav_msgs/Odometry`` carries
         them: diagonal, pose [north, east, depth, roll, pitch, yaw], twist [u, v, w, p, q, r]
         (body FRD).
 
@@ -202,7 +209,8 @@ class SensorNoise:
         }
 
     def offsets(self, bias, rng, n):
-        """Measurement errors of ``n`` samples: array (n, 12), columns :data:`MEAS_CHANNELS`
+        """
+        Measurement errors of ``n`` samples: array (n, 12), columns :data:`MEAS_CHANNELS`
         (position north/east/depth [m], Euler angles [rad], body velocity [m/s], rates [rad/s]),
         each bias + std * N(0, 1); draws ``12 n`` standard normals from ``rng``.
         """
@@ -223,7 +231,8 @@ class SensorNoise:
 
 
 def draw_run(current, noise, seed, dt, n_steps, n_samples):
-    """Everything random in a run of :class:`auv_model.plant.Plant`, drawn in the plant's order.
+    """
+    Everything random in a run of :class:`auv_model.plant.Plant`, drawn in the plant's order.
 
     Returns ``(vc, offsets)``: the NED current velocity [m/s] of each of the ``n_steps``
     integration steps of length ``dt`` (array (n_steps, 3)) and the measurement errors of the

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Compiled hot path (numba ``@njit(cache=True)``), same equations as :mod:`auv_model.dynamics`.
+"""
+Compiled hot path (numba ``@njit(cache=True)``), same equations as :mod:`auv_model.dynamics`.
 
 The reference module is written for reading, with matrices; this one expands every product into
 scalars, precomputes M⁻¹ once per parameter set, and allocates nothing inside the derivative.
@@ -279,7 +280,8 @@ def rk4_step_fast(x, act, P, vc, dt):
 
 @numba.njit(cache=True, nogil=True)
 def _servo(a, c, amax, rate, alpha, dt):
-    """First-order servo with position clip and rate limit: (new value, pos_sat, rate_sat).
+    """
+    First-order servo with position clip and rate limit: (new value, pos_sat, rate_sat).
 
     ``alpha`` = 1 − exp(−dt/T) (exact discretisation of the first-order lag); ``rate`` <= 0
     disables the rate limit.
@@ -333,7 +335,8 @@ def plant_step_fast(x, act, cmd, P, vc, dt):
 
 @numba.njit(cache=True, nogil=True)
 def gauss_markov_fast(b, a, w):
-    """Gauss-Markov states b_{k+1} = a b_k + w_k for k = 0 .. n-1 from ``b`` (3,): array (n, 3).
+    """
+    Gauss-Markov states b_{k+1} = a b_k + w_k for k = 0 .. n-1 from ``b`` (3,): array (n, 3).
 
     ``w`` (n, 3) are the scaled innovations σ √(1 − a²) N(0, 1)
     (:meth:`auv_model.environment.CurrentModel.path`, which both simulators use).

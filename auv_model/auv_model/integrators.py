@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Fixed-step integrators with the python-control-style signature ``f(t, x, u) -> ẋ``.
+"""
+Fixed-step integrators with the python-control-style signature ``f(t, x, u) -> ẋ``.
 
 Pure functions: they return new arrays and never modify ``x`` or ``u``. The input ``u`` is held
 constant over the step (zero-order hold). Quaternion normalisation is *not* done here (these are
@@ -21,6 +22,7 @@ References
 ----------
 .. [1] E. Hairer, S. P. Nørsett, G. Wanner, *Solving Ordinary Differential Equations I*, 2nd ed.,
    Springer, 1993, Sec. II.1 (classical 4th-order Runge-Kutta).
+
 """
 from __future__ import annotations
 

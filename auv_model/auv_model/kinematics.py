@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""6-DOF kinematics: Euler-angle (zyx) and unit-quaternion forms (Fossen 2021, Ch. 2).
+"""
+6-DOF kinematics: Euler-angle (zyx) and unit-quaternion forms (Fossen 2021, Ch. 2).
 
 Euler ↔ quaternion conversions and angle wrapping are the contract's own, re-exported from
 :mod:`auv_msgs_py.frames` (not duplicated here).
@@ -23,6 +24,7 @@ References
    Rquat, Tquat).
 .. [2] T. Prestero, MS thesis, MIT/WHOI, 2001, Sec. 3.2, Eqs. (3.1)-(3.5).
 .. [3] ``shared/reference/auv_adrc_reference.md`` §2.1-2.4.
+
 """
 from __future__ import annotations
 
@@ -43,15 +45,18 @@ EULER_SINGULARITY_TOL = 1e-3
 
 
 def smtrx(a):
-    """Skew-symmetric matrix S(a) with S(a) b = a × b (Fossen 2021, Sec. 2.1, ``Smtrx``).
+    """
+    Skew-symmetric matrix S(a) with S(a) b = a × b (Fossen 2021, Sec. 2.1, ``Smtrx``).
 
     Parameters
     ----------
     a : array_like, shape (3,)
+        The vector whose cross product the matrix applies.
 
     Returns
     -------
     ndarray, shape (3, 3)
+
     """
     a = np.asarray(a, dtype=float)
     if a.shape != (3,):
@@ -69,7 +74,8 @@ def cross(a, b):
 
 
 def rotation_matrix(phi, theta, psi):
-    """J1(η2) = Rz(ψ) Ry(θ) Rx(φ): body (FRD) → NED (Fossen 2021, Sec. 2.2.1, ``Rzyx``).
+    """
+    J1(η2) = Rz(ψ) Ry(θ) Rx(φ): body (FRD) → NED (Fossen 2021, Sec. 2.2.1, ``Rzyx``).
 
     The seed paper's printed J1 has three wrong entries (reference §2.3); this is the handbook
     form, verified orthonormal with det +1 in the tests.
@@ -85,7 +91,8 @@ def rotation_matrix(phi, theta, psi):
 
 
 def euler_rate_matrix(phi, theta, tol=EULER_SINGULARITY_TOL):
-    """J2(η2) = T(Θ) mapping body rates [p q r] to [φ̇ θ̇ ψ̇] (Fossen 2021, Sec. 2.2.1, ``Tzyx``).
+    """
+    J2(η2) = T(Θ) mapping body rates [p q r] to [φ̇ θ̇ ψ̇] (Fossen 2021, Sec. 2.2.1, ``Tzyx``).
 
     Raises
     ------
@@ -93,6 +100,7 @@ def euler_rate_matrix(phi, theta, tol=EULER_SINGULARITY_TOL):
         If |cos θ| < ``tol``: the Euler representation is singular at θ = ±90°. The check is
         explicit because near the singularity cos θ is tiny but not zero. Use the quaternion form
         (:func:`quaternion_rate_matrix`) there.
+
     """
     cth = math.cos(theta)
     if abs(cth) < tol:
@@ -113,7 +121,8 @@ def _quat(q):
 
 
 def quaternion_rotation(q):
-    """R(q) = I + 2η S(ε) + 2 S(ε)² for q = [η, ε1, ε2, ε3] (Fossen 2021, Sec. 2.2.2, ``Rquat``).
+    """
+    R(q) = I + 2η S(ε) + 2 S(ε)² for q = [η, ε1, ε2, ε3] (Fossen 2021, Sec. 2.2.2, ``Rquat``).
 
     ``q`` must be a unit quaternion (checked to 1e-6).
     """

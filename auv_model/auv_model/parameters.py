@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The ROS parameters the ``plant`` node declares, as a plain table (no rclpy), so the node
+"""
+The ROS parameters the ``plant`` node declares, as a plain table (no rclpy), so the node
 (:mod:`auv_model.nodes.plant`) and the command line's checks (``auv bringup --set``, ``--dry-run``)
 read one declaration: ``(name, default, description, low, high, read_only)`` with an inclusive
 ``[low, high]`` range (see :func:`auv_msgs_py.nodes.shell.declare`).
@@ -83,7 +84,8 @@ PLANT_PARAMETERS = [
 
 
 def check_plant_values(values):
-    """What the plant refuses at start beyond types and ranges, as ``ValueError`` naming the
+    """
+    What the plant refuses at start beyond types and ranges, as ``ValueError`` naming the
     parameter: an unknown lockstep joint, an unreadable or invalid vehicle file. Pure, so
     ``auv bringup`` checks the same before it starts anything.
     """
@@ -103,7 +105,8 @@ DISTURBANCE_PARAMETERS = ('current_north', 'current_east', 'current_down', 'curr
 
 
 def disturbance_models(values):
-    """``(CurrentModel, SensorNoise or None)`` of the plant parameter values ``values``
+    """
+    ``(CurrentModel, SensorNoise or None)`` of the plant parameter values ``values``
     (``{name: value}`` holding every name of :data:`DISTURBANCE_PARAMETERS`).
     """
     from auv_model.environment import CurrentModel, SensorNoise
@@ -121,7 +124,8 @@ def disturbance_models(values):
 
 
 def disturbance_change(values, changes):
-    """Validate a run-time change of the disturbance parameters.
+    """
+    Validate a run-time change of the disturbance parameters.
 
     ``values``: the plant's current parameter values; ``changes``: ``{name: new value}``.
     Returns ``(new values, CurrentModel, SensorNoise or None)``; raises ``ValueError`` naming the
@@ -147,7 +151,8 @@ def disturbance_change(values, changes):
 
 
 def describe_disturbance(current, noise):
-    """One line for the log and /diagnostics: the current's mean (NED), Gauss-Markov part and the
+    """
+    One line for the log and /diagnostics: the current's mean (NED), Gauss-Markov part and the
     noise model (``current`` None: still water).
     """
     n, e, d = (0.0, 0.0, 0.0) if current is None else (float(x) for x in current.mean)

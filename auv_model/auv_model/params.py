@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""REMUS 100 parameter set (Prestero 2001, adjusted coefficients of Appendix B/C).
+"""
+REMUS 100 parameter set (Prestero 2001, adjusted coefficients of Appendix B/C).
 
 Every field carries its unit and its source. Defaults are the published values of the
 *adjusted* set that Prestero's simulator ran (App. B, after the Ch. 8 tuning to sea data), with
@@ -57,6 +58,7 @@ References
 .. [2] T. I. Fossen, *Handbook of Marine Craft Hydrodynamics and Motion Control*, 2nd ed., Wiley,
    2021.
 .. [3] ``shared/reference/auv_adrc_reference.md`` §0, §1.2-1.8.
+
 """
 from __future__ import annotations
 
@@ -83,7 +85,8 @@ _N_REF = 1500.0 * _RPM
 
 @dataclass(frozen=True)
 class Remus100Params:
-    """All physical quantities of the REMUS 100 model (SI units, radians).
+    """
+    All physical quantities of the REMUS 100 model (SI units, radians).
 
     Naming follows SNAME/Prestero: ``X_uu`` is ∂²X/∂u|u| etc.; ``*dot`` fields are added masses.
     Construct with keywords, :meth:`from_dict` or :meth:`from_yaml`; all paths call
@@ -168,7 +171,8 @@ class Remus100Params:
         self.validate()
 
     def joint_limit(self, joint):
-        """Symmetric limit of actuator ``joint`` (``frames.JOINT_*``): ``fin_max`` [rad] for the
+        """
+        Symmetric limit of actuator ``joint`` (``frames.JOINT_*``): ``fin_max`` [rad] for the
         fins, ``shaft_speed_max`` [rad/s] for the propeller -- the one place that maps them.
         """
         if joint in frames.FIN_JOINTS:
@@ -195,7 +199,8 @@ class Remus100Params:
 
     # ------------------------------------------------------------------------------------
     def validate(self):
-        """Refuse non-finite or physically impossible values with a ``ValueError`` naming the key.
+        """
+        Refuse non-finite or physically impossible values with a ``ValueError`` naming the key.
 
         Rules: every field is a finite real number; g, rho, W, B, inertias, fin data, limits and
         time constants are > 0; quadratic drag coefficients of the pure self-damping terms
@@ -235,7 +240,8 @@ class Remus100Params:
     # ------------------------------------------------------------------------------------
     @classmethod
     def from_dict(cls, d):
-        """Build from a mapping of field names to numbers; unknown keys are refused.
+        """
+        Build from a mapping of field names to numbers; unknown keys are refused.
 
         Missing keys keep their published defaults. Integers are accepted for floats; strings,
         booleans, None, lists, NaN/inf are refused with a ``ValueError`` naming the key.
@@ -254,7 +260,8 @@ class Remus100Params:
 
     @classmethod
     def from_yaml(cls, path, section='vehicle'):
-        """Load from a ROS 2 params file (``/**: ros__parameters: vehicle: {...}``) or a flat map.
+        """
+        Load from a ROS 2 params file (``/**: ros__parameters: vehicle: {...}``) or a flat map.
 
         Parameters
         ----------
@@ -262,6 +269,7 @@ class Remus100Params:
             YAML file.
         section : str
             Name of the group under ``ros__parameters`` holding the vehicle fields.
+
         """
         from auv_msgs_py import yaml_numbers
         doc = yaml_numbers.load_file(path)  # FileReadError, a ValueError, with the reason
@@ -287,7 +295,8 @@ class Remus100Params:
 
     # ------------------------------------------------------------------------------------
     def perturbed(self, scale_or_rng, spread=0.3):
-        """A copy with the hydrodynamic coefficients scaled, for mismatch and Monte Carlo studies.
+        """
+        A copy with the hydrodynamic coefficients scaled, for mismatch and Monte Carlo studies.
 
         Parameters
         ----------
@@ -302,6 +311,7 @@ class Remus100Params:
         Returns
         -------
         Remus100Params
+
         """
         if isinstance(scale_or_rng, np.random.Generator):
             rng = scale_or_rng
@@ -324,7 +334,8 @@ class Remus100Params:
 
     # ------------------------------------------------------------------------------------
     def combined_coefficients(self):
-        """Prestero's App. B combined coefficients rebuilt from the independent ones.
+        """
+        Prestero's App. B combined coefficients rebuilt from the independent ones.
 
         Added-mass cross terms follow Prestero §4.3 (they equal the added-mass Coriolis terms of
         Fossen 2021, Ch. 6); lift terms add body (C.4) and fin (C.10) parts. Rigid-body terms
@@ -334,6 +345,7 @@ class Remus100Params:
         -------
         dict
             Keys like ``'X_wq'``, ``'Y_ur'``, ``'M_uw'``, ``'N_pq'``.
+
         """
         p = self
         return {

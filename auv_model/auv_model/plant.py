@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The pure plant object driven by the ROS plant node, the headless simulator and benchmarks.
+"""
+The pure plant object driven by the ROS plant node, the headless simulator and benchmarks.
 
 One :meth:`Plant.step` = actuator servos (with reported saturation) → one RK4 step of the 6-DOF
 model with the new actuator values held (compiled path, :mod:`auv_model.fast`) → quaternion
@@ -41,7 +42,8 @@ __all__ = ['Plant']
 
 
 class Plant:
-    """REMUS 100 plant with actuators, current and sensors.
+    """
+    REMUS 100 plant with actuators, current and sensors.
 
     Parameters
     ----------
@@ -57,6 +59,7 @@ class Plant:
         Seed of the random streams.
     initial : VehicleState, optional
         Initial state; default at rest at the origin, level, heading north.
+
     """
 
     def __init__(self, params=None, dt=0.005, current=None, noise=None, seed=0, initial=None):
@@ -83,7 +86,8 @@ class Plant:
 
     # ------------------------------------------------------------------------------------
     def reset(self, initial=None, actuators=None):
-        """Restart at ``initial`` (or the constructor's), streams reseeded.
+        """
+        Restart at ``initial`` (or the constructor's), streams reseeded.
 
         The actuators restart neutral, or at ``actuators`` ``(stern_plane [rad], rudder [rad],
         propeller [rad/s])``: the applied values of a logged step (``actuators/state``), so a run
@@ -112,7 +116,8 @@ class Plant:
         self._truth_cache = None
 
     def set_disturbance(self, current=None, noise=None):
-        """Swap the current and the sensor-noise model between two steps; returns ``self``.
+        """
+        Swap the current and the sensor-noise model between two steps; returns ``self``.
 
         ``current``: a :class:`CurrentModel` (None = still water); ``noise``: a
         :class:`SensorNoise` (None = exact measurements). Both replace the models of the

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The plant's shell logic, without ROS: fixed publish period, command merging, timeouts.
+"""
+The plant's shell logic, without ROS: fixed publish period, command merging, timeouts.
 
 :class:`PlantRuntime` is what the ``plant`` node and the headless simulator ``auv sim`` both run,
 so a lockstep ROS run and ``auv sim`` execute the same arithmetic in the same order:
@@ -45,7 +46,8 @@ class CommandReport:
 
 
 class PlantRuntime:
-    """Publish-period stepping of a :class:`auv_model.plant.Plant` with held, timed-out commands.
+    """
+    Publish-period stepping of a :class:`auv_model.plant.Plant` with held, timed-out commands.
 
     Parameters
     ----------
@@ -55,6 +57,7 @@ class PlantRuntime:
         Period between two published states [ns]; must be a whole multiple of the plant's dt.
     cmd_timeout : float
         Age [s] after which a joint's command is replaced by neutral. ``<= 0`` disables it.
+
     """
 
     def __init__(self, plant, publish_period_ns, cmd_timeout):
@@ -115,7 +118,8 @@ class PlantRuntime:
                 self.answered_ns[joint] = stamp_ns if prev is None else max(prev, stamp_ns)
 
     def lagging(self, joints, max_lead_ns):
-        """Joints (of ``joints``) whose controller has answered before but whose last answer is
+        """
+        Joints (of ``joints``) whose controller has answered before but whose last answer is
         more than ``max_lead_ns`` behind the current state: stepping on would outrun it.
         """
         return {j for j in joints if self.answered_ns.get(j) is not None
@@ -143,7 +147,8 @@ class PlantRuntime:
 
 
 def periods_due(elapsed_s, done, period_s, limit):
-    """``(to integrate now, skipped)`` periods for a real-time plant: ``done`` periods have been
+    """
+    ``(to integrate now, skipped)`` periods for a real-time plant: ``done`` periods have been
     integrated in the ``elapsed_s`` wall seconds since the base, so the model keeps pace with
     the wall clock its stamps come from. A timer tick that comes late (a busy machine skips timer
     periods; rcl does not call a timer twice) owes the periods it missed: at least 1, at most

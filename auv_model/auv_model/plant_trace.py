@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Event trace of the plant node, for measurements done outside it (benchmarks).
+"""
+Event trace of the plant node, for measurements done outside it (benchmarks).
 
 With the ``trace_dir`` parameter set, the plant node appends one text line per event to
 ``<trace_dir>/<node name>.trace`` (the fully qualified name with ``/`` -> ``.``, e.g.
@@ -60,7 +61,8 @@ class TraceWriter:
 
 
 def read_trace(path):
-    """(states, commands) of a trace file: ``states`` = [(stamp_ns, mono_ns)] in publish order,
+    """
+    (states, commands) of a trace file: ``states`` = [(stamp_ns, mono_ns)] in publish order,
     ``commands`` = [(stamp_ns, mono_ns)] in arrival order. A torn last line is ignored.
     """
     states, commands = [], []
@@ -83,7 +85,8 @@ def states_in(states, t0_ns, t1_ns):
 
 
 def loop_latencies(states, commands, t0_ns, t1_ns):
-    """Loop latency [s] of every command answering a state published in ``[t0_ns, t1_ns]``:
+    """
+    Loop latency [s] of every command answering a state published in ``[t0_ns, t1_ns]``:
     command arrival minus the publish time of the state whose stamp it carries (what the plant
     itself measures for its diagnostics).
     """
@@ -92,7 +95,8 @@ def loop_latencies(states, commands, t0_ns, t1_ns):
 
 
 def latency_summary_ms(latencies_s):
-    """``{median, p99, samples}`` in ms of latencies given in s (None when there are none); the
+    """
+    ``{median, p99, samples}`` in ms of latencies given in s (None when there are none); the
     statistics the plant's diagnostics report and the benchmarks compute from the trace.
     """
     lat = sorted(latencies_s)

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The model's open-loop stability, its rudder and stern-plane responses, against Prestero (2001).
+"""
+The model's open-loop stability, its rudder and stern-plane responses, against Prestero (2001).
 
 * :func:`trim_jacobian` -- the full 12-state (Euler-angle) Jacobian of the nonlinear reference
   model (:func:`auv_model.dynamics.derivatives`) by central differences at the straight-line
@@ -49,6 +50,7 @@ References
    autonomous underwater vehicle", MS thesis, MIT/WHOI, 2001 (Sec. 4.6.1, Ch. 7-9, Table 8.1).
 .. [2] T. I. Fossen, "Handbook of Marine Craft Hydrodynamics and Motion Control", 2nd ed., Wiley,
    2021 (Ch. 7: Nomoto models, course-unstable vehicles; Ch. 16: turning circle).
+
 """
 from __future__ import annotations
 
@@ -104,7 +106,8 @@ def _check_params(params):
 
 
 def trim_jacobian(params=None, u0=1.5, eps=1e-6):
-    """(A 12x12, B 12x3, TrimPoint): central differences of the reference model at the trim.
+    """
+    (A 12x12, B 12x3, TrimPoint): central differences of the reference model at the trim.
 
     States :data:`auv_model.subsystems.EULER_STATES`, inputs (stern plane, rudder, shaft speed).
     """
@@ -181,7 +184,8 @@ def _steady_turn(params, tp, rudder, t_end, dt, t_avg=10.0):
 
 
 def turn_response(params=None, u0=1.5, rudder_deg=4.0, t_end=40.0, dt=0.02):
-    """Rudder response around the straight-line trim at ``u0`` (see the module docstring).
+    """
+    Rudder response around the straight-line trim at ``u0`` (see the module docstring).
 
     Returns a dict: ``rate_plus_dps``, ``rate_minus_dps`` (steady psi_dot [deg/s] at
     ``delta_r_trim +/- rudder_deg``), ``slope_dps_per_deg`` = (r(+d) - r(-d)) / (2 d),
@@ -203,7 +207,8 @@ def turn_response(params=None, u0=1.5, rudder_deg=4.0, t_end=40.0, dt=0.02):
 
 
 def pulse_response(params=None, u0=1.5, fin_deg=-4.0, hold=2.0, window=5.0, dt=0.01):
-    """Stern-plane pulse of ``fin_deg`` (relative to trim) for ``hold`` s from the trim at ``u0``.
+    """
+    Stern-plane pulse of ``fin_deg`` (relative to trim) for ``hold`` s from the trim at ``u0``.
 
     Returns ``pitch_change_deg`` (largest ``|theta - theta_trim|``) and ``depth_change_m``
     (largest ``|z - z0|``, with its sign in ``depth_signed_m``: + = deeper) within ``window`` s of
@@ -250,7 +255,8 @@ def _meaning(z):
 
 
 def stability_rows(params=None, speeds=SPEEDS):
-    """Rows ``(u0, mode name, eigenvalue text, meaning)``: conjugate pairs once (``+/-``), the
+    """
+    Rows ``(u0, mode name, eigenvalue text, meaning)``: conjugate pairs once (``+/-``), the
     zero eigenvalues of the kinematics as one row ``0 (xN)``.
     """
     rows = []

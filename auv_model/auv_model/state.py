@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""State-vector layout and the plain data objects exchanged with the plant.
+"""
+State-vector layout and the plain data objects exchanged with the plant.
 
 One place defines the numeric layout used by every implementation (reference, fast, batch):
 
@@ -70,7 +71,8 @@ def _vec(name, value, n):
 
 @dataclass(frozen=True)
 class VehicleState:
-    """Vehicle state: NED position, attitude quaternion, body velocity and time.
+    """
+    Vehicle state: NED position, attitude quaternion, body velocity and time.
 
     Parameters
     ----------
@@ -83,6 +85,7 @@ class VehicleState:
         ``[u, v, w, p, q, r]`` in ``base_link_frd`` [m/s, rad/s].
     t : float
         Time [s].
+
     """
 
     position: np.ndarray
@@ -153,7 +156,8 @@ def check_state_vector(x):
 
 @dataclass(frozen=True)
 class ActuatorCommand:
-    """Commanded actuator values (what a controller asks for).
+    """
+    Commanded actuator values (what a controller asks for).
 
     Parameters
     ----------
@@ -166,6 +170,7 @@ class ActuatorCommand:
 
     Values beyond the actuator limits are accepted and saturated by the actuator model (which
     reports it); non-finite values are refused.
+
     """
 
     stern_plane: float = 0.0
@@ -190,7 +195,8 @@ class ActuatorCommand:
 
 @dataclass(frozen=True)
 class ActuatorState:
-    """Actual actuator values after servo dynamics and limits, with saturation flags.
+    """
+    Actual actuator values after servo dynamics and limits, with saturation flags.
 
     Attributes
     ----------
@@ -205,6 +211,7 @@ class ActuatorState:
         The two causes separately.
     saturation_counts : tuple of int
         Number of steps since reset during which each actuator was saturated.
+
     """
 
     stern_plane: float = 0.0

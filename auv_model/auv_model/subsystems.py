@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Decoupled speed / diving / steering models and the ADRC input gains b0 (Prestero 2001, Ch. 9).
+"""
+Decoupled speed / diving / steering models and the ADRC input gains b0 (Prestero 2001, Ch. 9).
 
 The full model is linearised about straight, level flight at surge speed u0 (attitude zero,
 ν0 = [u0, 0, 0, 0, 0, 0], fins neutral, shaft speed n0 that balances axial drag,
@@ -59,7 +60,8 @@ _U0_MAX = 5.0
 
 @dataclass(frozen=True)
 class LinearSubsystem:
-    """ẋ = A x + B u for one decoupled channel.
+    """
+    ẋ = A x + B u for one decoupled channel.
 
     Attributes
     ----------
@@ -69,6 +71,7 @@ class LinearSubsystem:
         Names in :data:`EULER_STATES` order of appearance in ``A``.
     input : str
         One of :data:`INPUTS`.
+
     """
 
     A: np.ndarray
@@ -106,7 +109,8 @@ def _check_u0(u0):
 
 
 def trim(params, shaft_speed, unit='rad/s'):
-    """Steady straight-line surge speed [m/s] at a constant shaft speed.
+    """
+    Steady straight-line surge speed [m/s] at a constant shaft speed.
 
     Balance of axial drag and thrust, X_uu u|u| + k_T n|n| = 0 (Prestero §4.6; reference
     §1.7), so u = sign(n) |n| √(k_T/|X_uu|). At 1500 rpm this gives 1.5436 m/s (Prestero: 1.51 m/s
@@ -116,9 +120,12 @@ def trim(params, shaft_speed, unit='rad/s'):
     Parameters
     ----------
     params : Remus100Params
+        The vehicle (``X_uu``, ``k_thrust``).
     shaft_speed : float
         Shaft speed in ``unit``.
     unit : {'rad/s', 'rpm'}
+        Unit of ``shaft_speed``.
+
     """
     if unit not in ('rad/s', 'rpm'):
         raise ValueError(f"unit must be 'rad/s' or 'rpm', got {unit!r}")
@@ -179,7 +186,8 @@ def _force_jacobians(p, u0, n0):
 
 
 def linearize(params, u0):
-    """12-state linear model (A 12×12, B 12×3) at straight level flight, from the coefficients.
+    """
+    12-state linear model (A 12×12, B 12×3) at straight level flight, from the coefficients.
 
     States :data:`EULER_STATES`, inputs :data:`INPUTS`. Kinematics at zero attitude:
     ṗ = ν1 + [0, u0 ψ, −u0 θ], Euler rates = ω (Fossen 2021, Ch. 2; Prestero Eq. 3.1-3.5).
@@ -208,11 +216,13 @@ def _sub(a, b, names, inp):
 
 
 def decouple(params, u0):
-    """Speed, diving and steering linear subsystems and ADRC gains at surge speed ``u0``.
+    """
+    Speed, diving and steering linear subsystems and ADRC gains at surge speed ``u0``.
 
     Parameters
     ----------
     params : Remus100Params
+        The vehicle whose 6-DOF model is linearised.
     u0 : float
         Operating surge speed [m/s], 0 < u0 <= 5.
 
@@ -226,6 +236,7 @@ def decouple(params, u0):
     >>> d = decouple(Remus100Params(), 1.5)
     >>> round(d.b0_pitch, 3)
     -1.598
+
     """
     u0 = _check_u0(u0)
     p = params
@@ -291,7 +302,8 @@ def numerical_jacobian(params, u0, eps=1e-6):
 
 @dataclass(frozen=True)
 class TrimPoint:
-    """Steady straight and level flight of the full nonlinear model (see :func:`trim_level`).
+    """
+    Steady straight and level flight of the full nonlinear model (see :func:`trim_level`).
 
     Attributes
     ----------
@@ -305,6 +317,7 @@ class TrimPoint:
         max |ν̇|, |ż| at the solution.
     fins_within_limits : bool
         Whether both fin angles are inside ±fin_max.
+
     """
 
     u: float
@@ -320,7 +333,8 @@ class TrimPoint:
 
 
 def trim_level(params, u0=None, shaft_speed=None):
-    """Full 6-DOF steady, straight, level flight (ν̇ = 0, p = q = r = 0, ż = 0).
+    """
+    Full 6-DOF steady, straight, level flight (ν̇ = 0, p = q = r = 0, ż = 0).
 
     Give exactly one of ``u0`` [m/s] or ``shaft_speed`` [rad/s]; the other unknowns (v, w, φ, θ,
     δs, δr and u or n) are solved with ``scipy.optimize.least_squares`` on the reference model.

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Interface contract of auv-adrc.
+"""
+Interface contract of auv-adrc.
 
 Topic names, QoS profiles, frame ids, units, message builders/parsers and validation.
 """

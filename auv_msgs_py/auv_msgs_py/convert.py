@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Message builders and parsers: numpy state <-> ROS messages of the auv-adrc contract.
+"""
+Message builders and parsers: numpy state <-> ROS messages of the auv-adrc contract.
 
 * ``nav_msgs/Odometry``: pose of ``base_link_frd`` in ``world_ned`` (position in m, z = depth,
   orientation as the unit quaternion of :mod:`auv_msgs_py.frames`), twist in ``base_link_frd``
@@ -78,7 +79,8 @@ def stamp_to_ns(stamp):
 
 @dataclass(frozen=True)
 class OdometryState:
-    """A parsed Odometry: ``position`` (3,) NED [m], ``quaternion`` (4,) [η ε1 ε2 ε3],
+    """
+    A parsed Odometry: ``position`` (3,) NED [m], ``quaternion`` (4,) [η ε1 ε2 ε3],
     ``nu`` (6,) FRD [m/s, rad/s], ``stamp_ns`` [ns].
     """
 
@@ -116,7 +118,8 @@ def _finite_vector(field, values, n):
 
 
 def _set_stamped_pose(msg, xyz, wxyz, position, quaternion, stamp_ns, frame_id, child_frame_id):
-    """Set the header, child frame and pose of a stamped message, both vectors checked finite.
+    """
+    Set the header, child frame and pose of a stamped message, both vectors checked finite.
 
     ``position`` goes into ``xyz`` (a Point or Vector3), ``quaternion`` (w, x, y, z) into ``wxyz``.
     """
@@ -147,7 +150,8 @@ def build_odometry(position, quaternion, nu, stamp_ns, frame_id=WORLD_FRAME,
 
 
 def parse_odometry(msg, frame_id=WORLD_FRAME, child_frame_id=None):
-    """Validated :class:`OdometryState` of an Odometry message.
+    """
+    Validated :class:`OdometryState` of an Odometry message.
 
     Refuses non-finite values, a quaternion that is not unit length (within
     :data:`QUATERNION_NORM_TOL`) and frames other than ``frame_id``/``child_frame_id``
@@ -178,7 +182,8 @@ def parse_odometry(msg, frame_id=WORLD_FRAME, child_frame_id=None):
 
 
 def build_transform(position, quaternion, stamp_ns, frame_id, child_frame_id):
-    """``geometry_msgs/TransformStamped`` of the pose of ``child_frame_id`` in ``frame_id`` (as
+    """
+    ``geometry_msgs/TransformStamped`` of the pose of ``child_frame_id`` in ``frame_id`` (as
     ``/tf`` carries it: the translation and rotation that map child-frame coordinates into the
     parent frame, the same quantities as the Odometry pose).
     """
@@ -190,7 +195,8 @@ def build_transform(position, quaternion, stamp_ns, frame_id, child_frame_id):
 
 
 def odometry_to_enu(msg):
-    """The REP-103 view of a ``world_ned``/FRD Odometry: ``world_enu`` / ``<ns>/base_link`` (FLU),
+    """
+    The REP-103 view of a ``world_ned``/FRD Odometry: ``world_enu`` / ``<ns>/base_link`` (FLU),
     position, attitude, body twist and both covariances converted by :mod:`auv_msgs_py.frames`
     (stamp kept). The input is validated as :func:`parse_odometry` does.
     """
@@ -211,7 +217,8 @@ def _is_velocity_joint(name):
 
 
 def build_joint_command(joint, value, stamp_ns):
-    """``sensor_msgs/JointState`` commanding one joint: a fin angle [rad] or the propeller
+    """
+    ``sensor_msgs/JointState`` commanding one joint: a fin angle [rad] or the propeller
     shaft speed [rad/s].
     """
     if joint not in frames.ALL_JOINTS:
@@ -228,7 +235,8 @@ def build_joint_command(joint, value, stamp_ns):
 
 
 def build_joint_state(values, stamp_ns, rates=None):
-    """``sensor_msgs/JointState`` of several joints (``{name: value}``), as the plant publishes
+    """
+    ``sensor_msgs/JointState`` of several joints (``{name: value}``), as the plant publishes
     ``actuators/state``: ``position`` holds the fin angles (0 for the propeller), ``velocity`` the
     fin rates from ``rates`` (0 if not given) and the propeller shaft speed.
     """
@@ -252,7 +260,8 @@ def build_joint_state(values, stamp_ns, rates=None):
 
 
 def parse_joint_state(msg, limits=None):
-    """``{joint: value}`` of a JointState: fins from ``position``, the propeller from ``velocity``.
+    """
+    ``{joint: value}`` of a JointState: fins from ``position``, the propeller from ``velocity``.
 
     ``limits`` (``{joint: (low, high)}``) adds a range check; without it only names, array
     lengths and finiteness are checked (the plant saturates and reports out-of-range commands
@@ -322,7 +331,8 @@ def build_clock(t_ns):
 
 
 def build_diagnostics(name, level, message, values=None, stamp_ns=0, hardware_id='remus100'):
-    """``diagnostic_msgs/DiagnosticArray`` with one status for node ``name``.
+    """
+    ``diagnostic_msgs/DiagnosticArray`` with one status for node ``name``.
 
     ``level`` is one of DIAG_OK, DIAG_WARN, DIAG_ERROR, DIAG_STALE; ``values`` a mapping whose
     items become KeyValue pairs (values formatted with ``str``).

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Frame ids, joint names, units and attitude conventions of the auv-adrc contract.
+"""
+Frame ids, joint names, units and attitude conventions of the auv-adrc contract.
 
 Internal maths and every topic use Fossen's conventions (Fossen 2021, Ch. 2):
 
@@ -38,6 +39,7 @@ References
 .. [1] T. I. Fossen, *Handbook of Marine Craft Hydrodynamics and Motion Control*, 2nd ed.,
    Wiley, 2021, Sections 2.2.1-2.2.2.
 .. [2] ``../shared/reference/auv_adrc_reference.md`` Section 2.4 (Euler <-> quaternion).
+
 """
 import math
 
@@ -81,7 +83,8 @@ UNITS = {
 
 
 def euler_to_quaternion(phi, theta, psi):
-    """Unit quaternion ``[η, ε1, ε2, ε3]`` of the zyx Euler angles (φ, θ, ψ) [rad].
+    """
+    Unit quaternion ``[η, ε1, ε2, ε3]`` of the zyx Euler angles (φ, θ, ψ) [rad].
 
     Fossen (2021), Eq. (2.83)-(2.84) written with half angles; equal to the quaternion whose
     rotation matrix is J1(φ, θ, ψ) = Rz(ψ)Ry(θ)Rx(φ). Accepts scalars or equal-shape arrays;
@@ -101,7 +104,8 @@ def euler_to_quaternion(phi, theta, psi):
 
 
 def quaternion_to_euler(q):
-    """Zyx Euler angles ``(φ, θ, ψ)`` [rad] of a unit quaternion ``[η, ε1, ε2, ε3]``.
+    """
+    Zyx Euler angles ``(φ, θ, ψ)`` [rad] of a unit quaternion ``[η, ε1, ε2, ε3]``.
 
     Fossen (2021), Eq. (2.95)-(2.97) (via the rotation matrix entries). θ is in [-π/2, π/2]; at
     θ = ±π/2 roll and yaw are not separable and the sum is kept in ψ. The argument of ``asin``
@@ -121,7 +125,8 @@ def quaternion_to_euler(q):
 
 
 def wrap_angle(angle):
-    """Smallest signed angle: map ``angle`` [rad] to [-π, π) (Fossen's ``ssa``); scalars in,
+    """
+    Smallest signed angle: map ``angle`` [rad] to [-π, π) (Fossen's ``ssa``); scalars in,
     floats out (fast path for the controllers), arrays in, arrays out.
     """
     if isinstance(angle, (float, int)):
@@ -130,7 +135,8 @@ def wrap_angle(angle):
 
 
 def vehicle_frame(namespace, frame=BODY_FRAME):
-    """Frame id of ``frame`` of the vehicle in ``namespace``.
+    """
+    Frame id of ``frame`` of the vehicle in ``namespace``.
 
     ``'/auv1'`` gives ``'auv1/base_link_frd'``.
 
@@ -156,7 +162,8 @@ FRAME_PARAMETERS = [
 
 
 def resolve_frames(frame_id, child_frame_id, namespace):
-    """``(frame_id, child_frame_id)`` of the :data:`FRAME_PARAMETERS` values of a node in
+    """
+    ``(frame_id, child_frame_id)`` of the :data:`FRAME_PARAMETERS` values of a node in
     ``namespace``: an empty child frame becomes :func:`vehicle_frame` of the namespace. Frame ids
     with a leading slash or whitespace are refused (``ValueError``: tf2 rejects them).
     """
@@ -180,7 +187,8 @@ _Q_FRD_FLU = np.array([0.0, 1.0, 0.0, 0.0])
 
 
 def ned_to_enu_position(p_ned):
-    """Convert a position from ``world_ned`` to an ENU view: (x_e, y_n, z_up) = (y, x, -z).
+    """
+    Convert a position from ``world_ned`` to an ENU view: (x_e, y_n, z_up) = (y, x, -z).
 
     The map is its own inverse, so the same function converts ENU back to NED. It applies to any
     world-frame vector (positions, world-frame velocities).
@@ -190,7 +198,8 @@ def ned_to_enu_position(p_ned):
 
 
 def frd_to_flu_vector(v_frd):
-    """A body vector (linear or angular velocity, force) from FRD to FLU: (x, -y, -z).
+    """
+    A body vector (linear or angular velocity, force) from FRD to FLU: (x, -y, -z).
 
     Its own inverse (FLU -> FRD).
     """
@@ -199,7 +208,8 @@ def frd_to_flu_vector(v_frd):
 
 
 def quaternion_multiply(a, b):
-    """Hamilton product ``a ⊗ b`` of scalar-first quaternions (Solà 2017, arXiv:1711.02508,
+    """
+    Hamilton product ``a ⊗ b`` of scalar-first quaternions (Solà 2017, arXiv:1711.02508,
     Sec. 1.2.2 "quaternion product", written scalar first as Fossen 2021, Sec. 2.2.2):
     the rotation ``b`` followed, in the outer frame, by ``a``.
     """
@@ -212,7 +222,8 @@ def quaternion_multiply(a, b):
 
 
 def ned_to_enu_quaternion(q_ned_frd):
-    """Attitude of ``base_link`` (FLU) in ``world_enu`` from that of ``base_link_frd`` in
+    """
+    Attitude of ``base_link`` (FLU) in ``world_enu`` from that of ``base_link_frd`` in
     ``world_ned``: q_enu_flu = q_enu_ned ⊗ q_ned_frd ⊗ q_frd_flu.
 
     Both outer rotations are half turns, so (up to the quaternion's sign) the map is its own
@@ -232,7 +243,8 @@ def _transform_covariance(cov, t3a, t3b):
 
 
 def ned_to_enu_pose_covariance(cov):
-    """Pose covariance (6x6 or 36, row-major, [x y z rx ry rz]) of ``world_ned``/FRD seen in the
+    """
+    Pose covariance (6x6 or 36, row-major, [x y z rx ry rz]) of ``world_ned``/FRD seen in the
     ENU view: positions swap as the axes do; the attitude errors (roll, pitch, yaw) become
     (roll, -pitch, -yaw) in the FLU/ENU Euler angles (ψ_enu = π/2 - ψ, θ_flu = -θ), so
     Σ' = T Σ Tᵀ with T = blockdiag(NED->ENU, FRD->FLU). Returns a (6, 6) array.
@@ -241,7 +253,8 @@ def ned_to_enu_pose_covariance(cov):
 
 
 def frd_to_flu_twist_covariance(cov):
-    """Twist covariance (body frame, [u v w p q r]) from FRD to FLU: Σ' = T Σ Tᵀ with
+    """
+    Twist covariance (body frame, [u v w p q r]) from FRD to FLU: Σ' = T Σ Tᵀ with
     T = blockdiag(FRD->FLU, FRD->FLU). Returns a (6, 6) array.
     """
     return _transform_covariance(cov, _FRD_FLU, _FRD_FLU)

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The control loops of the graph: one registry entry per loop (``../shared/DESIGN.md``).
+"""
+The control loops of the graph: one registry entry per loop (``../shared/DESIGN.md``).
 
 Each loop names the actuator joint it commands, its controller node, its setpoint and debug
 topics, and the settling band every metric (``auv sim``, ``auv report``, tuning, benchmarks) uses

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Checking a value against a row of a node's parameter table, without rclpy.
+"""
+Checking a value against a row of a node's parameter table, without rclpy.
 
 The nodes' tables (:data:`auv_model.parameters.PLANT_PARAMETERS`,
 :data:`auv_adrc_controller.runtime.COMMON_PARAMETERS`, ...) hold rows ``(name, default,
@@ -35,7 +36,8 @@ def _unit(description):
 
 
 def check_value(row, value):
-    """``(value as the node will hold it, problem or None)`` of ``value`` for declaration
+    """
+    ``(value as the node will hold it, problem or None)`` of ``value`` for declaration
     ``row``.
     """
     name, default, description, low, high = row[:5]
@@ -75,7 +77,8 @@ def check_value(row, value):
 
 
 def flatten(tree, prefix=''):
-    """Flatten a nested mapping to dotted names: ``{'pid': {'kpz': 1}}`` -> ``{'pid.kpz': 1}``.
+    """
+    Flatten a nested mapping to dotted names: ``{'pid': {'kpz': 1}}`` -> ``{'pid.kpz': 1}``.
 
     The names a ROS parameter file's nested groups (``ros__parameters``) and a loop design
     (:func:`auv_adrc_controller.loops.default_design`) have as declared parameters.

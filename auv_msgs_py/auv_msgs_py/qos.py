@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""QoS profiles of the auv-adrc graph, decided in one place (like ros2topic's short keys).
+"""
+QoS profiles of the auv-adrc graph, decided in one place (like ros2topic's short keys).
 
 * state and commands (``odom``, ``actuators/*``): reliable, volatile, keep last 10 -- a controller
   wants the newest state, a short queue bounds latency;
@@ -39,7 +40,8 @@ __all__ = ['QosSpec', 'STATE', 'COMMAND', 'SETPOINT', 'SETPOINT_SUBSCRIPTIONS', 
 
 @dataclass(frozen=True)
 class QosSpec:
-    """A QoS profile as data. ``reliability``: reliable|best_effort; ``durability``:
+    """
+    A QoS profile as data. ``reliability``: reliable|best_effort; ``durability``:
     volatile|transient_local; history is always keep-last ``depth``.
     """
 
@@ -95,7 +97,8 @@ def qos_for_topic(name):
 
 
 def rosbag2_qos_yaml(specs):
-    """YAML list of offered QoS profiles in rosbag2's (Jazzy, metadata version 9) layout.
+    """
+    YAML list of offered QoS profiles in rosbag2's (Jazzy, metadata version 9) layout.
 
     One entry per publisher, the ten keys in rosbag2's order, enums as the strings of rmw's
     ``rmw_qos_*_policy_to_str``; unset deadline/lifespan/lease are RMW_DURATION_INFINITE

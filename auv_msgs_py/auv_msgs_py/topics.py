@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Topic names of the auv-adrc graph (``../shared/DESIGN.md``, "Topics").
+"""
+Topic names of the auv-adrc graph (``../shared/DESIGN.md``, "Topics").
 
 Vehicle topics are *relative* names, so a namespace such as ``/auv1``
 (``--ros-args -r __ns:=/auv1``) isolates a whole vehicle. ``/clock`` and ``/diagnostics`` are
@@ -61,7 +62,8 @@ def debug_topic(loop):
 
 
 def active_setpoint_topic(loop):
-    """``<loop>_controller/active_setpoint`` (std_msgs/msg/Float64, SI as ``setpoint/<loop>``):
+    """
+    ``<loop>_controller/active_setpoint`` (std_msgs/msg/Float64, SI as ``setpoint/<loop>``):
     the setpoint the loop's controller applies, published by that controller on every accepted
     change (latched). ``auv setpoint`` and the mission player succeed only when it reports their
     value.
@@ -72,7 +74,8 @@ def active_setpoint_topic(loop):
 
 
 def controller_node(loop, namespace=''):
-    """Fully qualified name of the controller node of ``loop`` in ``namespace``
+    """
+    Fully qualified name of the controller node of ``loop`` in ``namespace``
     (``/auv1/speed_controller``; ``/speed_controller`` in the root namespace).
     """
     if loop not in LOOPS:

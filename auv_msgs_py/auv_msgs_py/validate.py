@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Input validation shared by the parsers, the nodes and the CLI.
+"""
+Input validation shared by the parsers, the nodes and the CLI.
 
 Every refusal raises :class:`ValidationError` (a ``ValueError``) whose message names the field,
 the offending value and the allowed range, e.g.::
@@ -24,6 +25,7 @@ References
 ----------
 Setpoint ranges: REMUS 100 is rated to 100 m depth (Hydroid/Kongsberg data sheet) and its top
 speed is about 2.5 m/s at 1525 rpm (Fossen 2021, MSS ``remus100.m``; reference Section 1.7).
+
 """
 import math
 
@@ -76,7 +78,8 @@ SETPOINT_UNITS = {'depth': 'm', 'speed': 'm/s', 'heading': 'rad'}
 
 
 def validate_setpoint(kind, value, limits=None):
-    """Validate one setpoint of ``kind`` (depth|speed|heading) in SI units and return it.
+    """
+    Validate one setpoint of ``kind`` (depth|speed|heading) in SI units and return it.
 
     ``limits`` overrides :data:`SETPOINT_LIMITS` for this call (for instance a vehicle whose
     ``max_depth`` parameter is smaller than the rated depth).

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""A YAML loader that reads ``1e9`` as a number, as ROS does.
+"""
+A YAML loader that reads ``1e9`` as a number, as ROS does.
 
 PyYAML follows YAML 1.1, whose float pattern needs a dot: ``1e9``, ``1E-3`` and ``-2e+5`` are read
 as *strings*, so a scenario's ``depth: 1e9`` failed with "expected a number, got '1e9'" although
@@ -47,7 +48,8 @@ def safe_load(stream):
 
 
 class FileReadError(ValueError):
-    """A project file that cannot be read as UTF-8 text or YAML: ``path: reason``.
+    """
+    A project file that cannot be read as UTF-8 text or YAML: ``path: reason``.
 
     ``reason`` is the OS's (``No such file or directory``, ``Is a directory``), ``not a UTF-8
     text file (<codec reason> at byte N)`` or ``not valid YAML (<parser message>)``.
@@ -73,7 +75,8 @@ def _reasons(path, what):
 
 
 def read_text(path, what=None):
-    """Read the UTF-8 file ``path``: its text, else :class:`FileReadError`.
+    """
+    Read the UTF-8 file ``path``: its text, else :class:`FileReadError`.
 
     An OS reason is prefixed with ``cannot read the <what>:`` when ``what`` names the file kind.
     """
@@ -82,7 +85,8 @@ def read_text(path, what=None):
 
 
 def load_file(path):
-    """Load the YAML document of the UTF-8 file ``path`` (:func:`safe_load`).
+    """
+    Load the YAML document of the UTF-8 file ``path`` (:func:`safe_load`).
 
     Raises :class:`FileReadError` with the reason when the file cannot be read or parsed.
     """

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Shared ROS shell of the three controller nodes (``speed_controller``, ``depth_controller``,
+"""
+Shared ROS shell of the three controller nodes (``speed_controller``, ``depth_controller``,
 ``heading_controller``).
 
 It only wires: ROS parameters -> :func:`auv_adrc_controller.runtime.build_loop`; ``odom`` ->

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The readiness monitor of ``auv bringup``: a hidden rclpy node in the supervisor process.
+"""
+The readiness monitor of ``auv bringup``: a hidden rclpy node in the supervisor process.
 
 :class:`~auv_bringup_scripts.orchestrate.Orchestrator` asks it whether a node is on the graph,
 publishes its ready topic and has sent a (matching) message there since it started; the
@@ -31,7 +32,8 @@ __all__ = ['BringupMonitor']
 
 
 class BringupMonitor:
-    """An rclpy node in the bringup process that watches the graph and the ready topics.
+    """
+    An rclpy node in the bringup process that watches the graph and the ready topics.
 
     It is spun from the supervisor's own loop (:meth:`spin`), so no thread touches rclpy
     concurrently. A ready topic is subscribed only while some process still has to become ready
@@ -81,7 +83,8 @@ class BringupMonitor:
         return True
 
     def remember_setpoint(self, spec):
-        """Keep the setpoint the controller node ``spec`` reports active (``active_setpoint``,
+        """
+        Keep the setpoint the controller node ``spec`` reports active (``active_setpoint``,
         latched), so a respawn can start with it; other nodes are ignored.
         """
         from std_msgs.msg import Float64

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``foxglove_bridge`` node: serve the running system to Foxglove over its WebSocket protocol.
+"""
+``foxglove_bridge`` node: serve the running system to Foxglove over its WebSocket protocol.
 
 Started by ``auv bringup --foxglove [PORT]`` / ``auv bag play --foxglove [PORT]`` (or alone)::
 

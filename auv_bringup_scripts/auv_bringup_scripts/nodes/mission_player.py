@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``mission_player`` node: runs a mission file (see :mod:`auv_bringup_scripts.mission`).
+"""
+``mission_player`` node: runs a mission file (see :mod:`auv_bringup_scripts.mission`).
 
 Publishes the mission's setpoints on ``setpoint/{depth,speed,heading}`` (std_msgs/Float64, the
 contract's transient-local SETPOINT QoS) through :mod:`auv_bringup_scripts.setpoint_link`, the
@@ -36,7 +37,7 @@ first odom arrives, so a mission does not run ahead of a plant that is still sta
 import argparse
 import sys
 
-from auv_bringup_scripts.argtypes import positive_float
+from auv_bringup_scripts.argtypes import doc_summary, positive_float
 from auv_bringup_scripts.mission import load_mission, measured_value, MissionError, \
     MissionRunner, show_plant, show_value
 from auv_bringup_scripts.setpoint_link import SetpointLinks
@@ -56,7 +57,8 @@ CONFIRM_TIMEOUT = 10.0
 
 
 class PlantLink:
-    """Run-time parameter changes of ``<ns>/plant``, one at a time, each confirmed by the node.
+    """
+    Run-time parameter changes of ``<ns>/plant``, one at a time, each confirmed by the node.
 
     :meth:`send` queues ``(step label, {name: value})``; :meth:`poll` (every tick) sends the head
     of the queue once the plant's parameter services are up and returns the finished changes as
@@ -117,7 +119,8 @@ class PlantLink:
 
 
 class MissionPlayer(Node):
-    """Feeds odom and the clock to a :class:`MissionRunner`, sends what it returns and follows
+    """
+    Feeds odom and the clock to a :class:`MissionRunner`, sends what it returns and follows
     the controllers' confirmations.
     """
 
@@ -193,7 +196,7 @@ class MissionPlayer(Node):
 
 def main(args=None):
     argv = list(sys.argv if args is None else args)
-    parser = argparse.ArgumentParser(prog='mission_player', description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog='mission_player', description=doc_summary(__doc__))
     parser.add_argument('mission', help='mission YAML file')
     parser.add_argument('--exit-when-done', action='store_true',
                         help='exit when the mission ends (0 done, 1 failed)')

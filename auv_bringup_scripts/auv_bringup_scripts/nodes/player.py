@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``player``: replay an MCAP file's serialized messages at the recorded timing (``auv bag play``).
+"""
+``player``: replay an MCAP file's serialized messages at the recorded timing (``auv bag play``).
 
 Timing: message ``i`` is published when the wall clock reaches
 ``t_start + (log_time_i - bag_start - offset) / rate``; the wait is a sleep to ~1.5 ms before the
@@ -94,7 +95,8 @@ def qos_from_metadata(text):
 
 
 def plan(log_times, start_ns, offset_s=0.0, rate=1.0):
-    """Wall-clock offsets (ns from playback start) of each message; None = skipped (before the
+    """
+    Wall-clock offsets (ns from playback start) of each message; None = skipped (before the
     start offset). ``log_times`` sorted ascending.
     """
     if rate <= 0:

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``recorder`` node: the MCAP recorder as a standalone executable for bringup.
+"""
+``recorder`` node: the MCAP recorder as a standalone executable for bringup.
 
 Same options as ``auv bag record``; ROS arguments follow ``--ros-args`` (``-r __ns:=/auv1``,
 ``-r __node:=...``)::
@@ -50,7 +51,8 @@ class _TopicState:
 
 
 class RecorderNode(Node):
-    """Discovers the topics ``config`` asks for and writes every message to ``writer``;
+    """
+    Discovers the topics ``config`` asks for and writes every message to ``writer``;
     ``stop.set()`` on a write error (kept in :attr:`error`).
     """
 
@@ -172,7 +174,8 @@ class RecorderNode(Node):
 
 
 def run(config, ros_args=(), out=None, stop=None, restore=None):
-    """Record until SIGINT/SIGTERM (or a write error). Returns the exit code (0 ok, 1 error).
+    """
+    Record until SIGINT/SIGTERM (or a write error). Returns the exit code (0 ok, 1 error).
 
     ``stop``/``restore``: a :class:`~auv_bringup_scripts.recorder.StopFlag` the caller already
     set SIGINT/SIGTERM to, and the handlers to put back at the end; by default they are set

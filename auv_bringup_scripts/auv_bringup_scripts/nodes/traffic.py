@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``traffic``: publish known test traffic with the project's real message types.
+"""
+``traffic``: publish known test traffic with the project's real message types.
 
 Used by the recorder tests and ``benchmarks/recorder.py``. Publishes Odometry (Odometry-sized,
 each message distinct: a counter in ``header.frame_id``) on ``--odom-topics`` topics at an
@@ -26,9 +27,11 @@ import signal
 import sys
 import time
 
+from auv_bringup_scripts.argtypes import doc_summary
+
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog='traffic', description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog='traffic', description=doc_summary(__doc__))
     p.add_argument('--rate', type=float, default=100.0, help='aggregate Odometry messages/s')
     p.add_argument('--odom-topics', type=int, default=1, help='number of Odometry topics')
     p.add_argument('--prefix', default='/test', help='topic prefix')

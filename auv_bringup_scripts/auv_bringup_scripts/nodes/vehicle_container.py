@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-r"""``vehicle_container``: several project nodes in one process on one executor (``--compose``).
+r"""
+``vehicle_container``: several project nodes in one process on one executor (``--compose``).
 
 The rclpy counterpart of an rclcpp component container, for ``auv bringup --compose``: each
 ``--node PACKAGE/EXECUTABLE [ARGS] --ros-args ...`` group becomes one node built with exactly the
@@ -99,7 +100,7 @@ def _maker(component, args):
 def main(argv=None):
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ('-h', '--help'):
-        print(__doc__)
+        print(__doc__.lstrip('\n'))
         return 0 if argv else 2
     try:
         groups = split_groups(argv)

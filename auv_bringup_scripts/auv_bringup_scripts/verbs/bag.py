@@ -75,7 +75,8 @@ def main(args):
 
 
 def play_with_foxglove(config, args, ros_args):
-    """``auv bag play --foxglove [PORT]``: the bridge node beside the player (its own process, in
+    """
+    ``auv bag play --foxglove [PORT]``: the bridge node beside the player (its own process, in
     this environment and domain); the replay starts once the server is up, and the bridge is
     stopped after it. Exit code 1 if the bridge cannot serve (e.g. the port is in use).
     """
@@ -143,7 +144,8 @@ def _status(s):
 
 
 def damage_message(verb, s, consequence):
-    """The stderr lines for a file with corrupt chunks: each chunk, then what happens now and
+    """
+    The stderr lines for a file with corrupt chunks: each chunk, then what happens now and
     how to keep the readable part.
     """
     lines = [f'{verb}: {d.describe(s.path)}' for d in s.damaged]

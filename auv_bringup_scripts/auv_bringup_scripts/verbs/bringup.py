@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``auv bringup [system.yaml]``: start the whole vehicle, like ``ros2 launch``.
+"""
+``auv bringup [system.yaml]``: start the whole vehicle, like ``ros2 launch``.
 
 The system file is turned into a list of processes by :mod:`auv_bringup_scripts.processes`
 (validated; a bad file exits 2 and starts nothing) and run by

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``auv node list|info``: the nodes of the running graph (like ``ros2 node``).
+"""
+``auv node list|info``: the nodes of the running graph (like ``ros2 node``).
 
 ``list`` prints the fully qualified names (``-a`` hidden ones too, ``-c`` the count);
 ``info NODE`` its subscribers, publishers, service servers and clients, action servers and

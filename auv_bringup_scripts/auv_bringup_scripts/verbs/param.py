@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``auv param list|get|set|describe|dump|load``: a running node's parameters (``ros2 param``).
+"""
+``auv param list|get|set|describe|dump|load``: a running node's parameters (``ros2 param``).
 
 Through the standard parameter services of the node (``rcl_interfaces/srv`` ListParameters,
 GetParameters, SetParameters, DescribeParameters, via ``rclpy``'s ``AsyncParameterClient``),
@@ -96,7 +97,8 @@ def format_descriptor(d):
 
 
 def parse_value(text):
-    """A command-line value as YAML (``0.4`` float, ``3`` int, ``true``, ``[1, 2]``), else the
+    """
+    A command-line value as YAML (``0.4`` float, ``3`` int, ``true``, ``[1, 2]``), else the
     text itself, as ``ros2 param set`` reads it.
     """
     import yaml
@@ -114,7 +116,8 @@ def parse_value(text):
 
 
 def coerce(value, declared_type, text=None):
-    """``value`` converted to the declared parameter type where nothing is lost.
+    """
+    ``value`` converted to the declared parameter type where nothing is lost.
 
     int -> float and ``nan``/``inf`` text -> float for doubles (so the node, not a type error,
     answers a NaN); ints -> floats in double arrays; for a string parameter the typed ``text``
@@ -136,7 +139,8 @@ def coerce(value, declared_type, text=None):
 
 
 def parameter_msg(name, value, declared_type=None):
-    """An ``rcl_interfaces/msg/Parameter`` for a Python value (empty lists take the declared
+    """
+    An ``rcl_interfaces/msg/Parameter`` for a Python value (empty lists take the declared
     array type); ``CliError`` for a value no parameter can hold.
     """
     from rclpy.parameter import Parameter
@@ -167,7 +171,8 @@ def dump_text(full_name, values):
 
 
 def _key_matches(key, full_name):
-    """Whether a parameter-file node key (``/**``, ``/*/plant``, ``plant``, ``/auv1/plant``)
+    """
+    Whether a parameter-file node key (``/**``, ``/*/plant``, ``plant``, ``/auv1/plant``)
     names ``full_name``.
     """
     key = key if key.startswith('/') else '/' + key
@@ -177,7 +182,8 @@ def _key_matches(key, full_name):
 
 
 def parameters_from_file(data, full_name, use_wildcard=True):
-    """``{name: value}`` for ``full_name`` from a parsed parameter file (``ros__parameters``
+    """
+    ``{name: value}`` for ``full_name`` from a parsed parameter file (``ros__parameters``
     layout); wildcard sections first, the node's own section overrides them. ``ValueError`` for
     a file that is not a parameter file or has nothing for this node.
     """

@@ -61,7 +61,8 @@ def clean_json(obj):
 
 
 def _load(path, ns):
-    """[(namespace, run)] of one bag (every vehicle in it unless ``ns`` names one), or an error
+    """
+    [(namespace, run)] of one bag (every vehicle in it unless ``ns`` names one), or an error
     message (str) for the user.
     """
     from auv_bringup_scripts import report
@@ -96,7 +97,8 @@ def _csv_refused(args, multi):
 
 
 def report_runs(loaded, band, echo=True):
-    """Metrics of each run of ``loaded`` = [(label, where, run)], printed unless not ``echo``
+    """
+    Metrics of each run of ``loaded`` = [(label, where, run)], printed unless not ``echo``
     (whole-run table and per-step table; with a ``== label (where) ==`` line when there are
     several runs). Returns
     ``([(label, run, metrics)], the last run's per-step rows)``.

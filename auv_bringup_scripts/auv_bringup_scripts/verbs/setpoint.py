@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``auv setpoint depth|speed|heading VALUE``: publish a validated setpoint and confirm it.
+"""
+``auv setpoint depth|speed|heading VALUE``: publish a validated setpoint and confirm it.
 
 The message is what ``ros2 topic pub setpoint/depth std_msgs/msg/Float64 "{data: 10.0}"`` sends: a
 ``std_msgs/Float64`` in SI units (heading: degrees on the command line, radians on the topic), here
@@ -130,7 +131,8 @@ def _fmt(kind, si):
 
 
 def ramp_values(kind, start, target, rate, dt):
-    """The ramp from ``start`` to ``target`` at ``rate`` (SI units/s) sampled every ``dt`` s.
+    """
+    The ramp from ``start`` to ``target`` at ``rate`` (SI units/s) sampled every ``dt`` s.
 
     Heading ramps take the shorter way round. The last value is exactly ``target``.
     """

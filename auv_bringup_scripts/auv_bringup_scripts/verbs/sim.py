@@ -68,7 +68,8 @@ def _families(text):
 
 
 def _loop_assignment(text):
-    """``--set LOOP.PARAM:=VALUE`` (or ``=VALUE``; LOOP speed|depth|heading, or the node name
+    """
+    ``--set LOOP.PARAM:=VALUE`` (or ``=VALUE``; LOOP speed|depth|heading, or the node name
     ``depth_controller`` as ``auv bringup --set`` writes it) -> ``(loop, param, value)``, the
     parameter checked against the controller's declared loop parameters.
     """
@@ -136,7 +137,8 @@ BYTES_PER_SAMPLE = 64 * 8
 
 
 def memory_problem(scn):
-    """Why ``scn`` would not fit in the memory available now, or None. The run keeps every
+    """
+    Why ``scn`` would not fit in the memory available now, or None. The run keeps every
     sample in memory; refusing up front beats a MemoryError (or the OOM killer) mid-run.
     """
     need = (scn.duration / scn.period + 1) * BYTES_PER_SAMPLE
@@ -327,7 +329,8 @@ def _compare(sim, scn, overrides, args):
 
 
 def _monte_carlo_scenarios(sim, scn, n):
-    """``n`` variants of ``scn``: random +-30 % hydrodynamic mismatch and a current of up to
+    """
+    ``n`` variants of ``scn``: random +-30 % hydrodynamic mismatch and a current of up to
     0.3 m/s from a random direction, drawn from the scenario's seed.
     """
     import numpy as np

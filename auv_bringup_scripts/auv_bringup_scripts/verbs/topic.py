@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``auv topic list|info|echo|hz|pub``: look at and publish on the running graph (like
+"""
+``auv topic list|info|echo|hz|pub``: look at and publish on the running graph (like
 ``ros2 topic``).
 
 * ``list`` (``-t`` types, ``-c`` count, ``-v`` publisher/subscriber counts), ``info`` (``-v``:
@@ -52,7 +53,8 @@ DEFAULT_TRUNCATE = 128
 # ---------------------------------------------------------------------------------- pure core
 
 class RateStats:
-    """Arrival intervals of the last ``window`` messages and their statistics (``ros2 topic
+    """
+    Arrival intervals of the last ``window`` messages and their statistics (``ros2 topic
     hz``: rate = 1 / mean interval; min, max and population std dev of the intervals).
     """
 

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``plant`` node: integrates the 6-DOF REMUS 100 model and publishes its state.
+"""
+``plant`` node: integrates the 6-DOF REMUS 100 model and publishes its state.
 
 Publishes (names and QoS from :mod:`auv_msgs_py`): ``odom`` (with the sensor-noise model and its
 covariance), ``odom/ground_truth``, ``actuators/state`` at ``publish_rate``, all in ``frame_id`` ->
@@ -254,7 +255,8 @@ class PlantNode(Node):
         self.publish_state()
 
     def outrunning_controllers(self):
-        """Sim time: True while stepping on would leave a controller more than ``max_lead``
+        """
+        Sim time: True while stepping on would leave a controller more than ``max_lead``
         behind. A wall-clock stall of a controller would otherwise be ``real_time_factor`` times
         longer in simulated time and exceed its ``state_timeout`` (and this plant's
         ``cmd_timeout``): at 2x, a 0.25 s hiccup already made a loop fail safe. A controller
@@ -352,7 +354,8 @@ class PlantNode(Node):
     TIMING_PARAMETERS = ('cmd_timeout', 'max_lead', 'lockstep_timeout')
 
     def on_set_parameters(self, params):
-        """Validate a change of the disturbance parameters and swap the models in (see the
+        """
+        Validate a change of the disturbance parameters and swap the models in (see the
         module docstring); apply a change of :attr:`TIMING_PARAMETERS` (reported on
         /diagnostics, the values in effect). Other parameters are left to rclpy's own checks.
         """

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The ROS shell every node of the project runs on (rclpy is imported only below this package).
+"""
+The ROS shell every node of the project runs on (rclpy is imported only below this package).
 
 The contract modules of :mod:`auv_msgs_py` (topics, QoS specs, frames, builders/parsers,
 validation) are rclpy-free; what a node needs from rclpy to honour that contract -- parameter

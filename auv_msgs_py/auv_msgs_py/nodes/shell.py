@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""The rclpy side every project node shares: parameters, QoS profiles, executor, ``main``.
+"""
+The rclpy side every project node shares: parameters, QoS profiles, executor, ``main``.
 
 * :func:`declare` / :func:`declare_many`: each parameter gets a
   :class:`rcl_interfaces.msg.ParameterDescriptor` with a description that states its unit, a
@@ -38,7 +39,8 @@ __all__ = ['declare', 'declare_many', 'refuse', 'accept', 'to_qos_profile', 'pol
 
 def declare(node, name, default, description, low=None, high=None, read_only=False,
             dynamic_typing=False):
-    """Declare ``name`` on ``node`` with a full descriptor and return its current value.
+    """
+    Declare ``name`` on ``node`` with a full descriptor and return its current value.
 
     ``low``/``high`` give an inclusive range for numeric parameters (``math.inf`` for an open
     side). Strings may list their choices in the description.
@@ -75,7 +77,8 @@ def _coerce_integer_override(node, name, default):
 
 
 def declare_many(node, specs):
-    """Declare a list of ``(name, default, description, low, high, read_only)`` tuples; return
+    """
+    Declare a list of ``(name, default, description, low, high, read_only)`` tuples; return
     ``{name: value}``.
     """
     out = {}
@@ -104,7 +107,8 @@ TEARDOWN_GRACE = 2.0
 
 
 class TeardownWatchdog:
-    """Bound a node's teardown: once stopping, the process ends within ``timeout`` seconds.
+    """
+    Bound a node's teardown: once stopping, the process ends within ``timeout`` seconds.
 
     Fast DDS' participant teardown (``rmw_destroy_node``) was seen spinning at 100 % CPU for
     over ten minutes after SIGINT, deaf to SIGTERM. While the watchdog is armed:
@@ -187,7 +191,8 @@ def executor_kind(default='auto'):
 
 
 def takes_message_info(node):
-    """True if a subscription of ``node`` has a ``(msg, info)`` callback.
+    """
+    True if a subscription of ``node`` has a ``(msg, info)`` callback.
 
     rclpy 7.1.6's EventsExecutor fails on those (``SystemError: null argument to internal
     routine`` at the first message); the controllers' setpoint subscriptions need the info (the
@@ -199,7 +204,8 @@ def takes_message_info(node):
 
 
 def make_executor(kind, context, nodes=(), label=None):
-    """An executor for ``nodes`` on ``context``.
+    """
+    An executor for ``nodes`` on ``context``.
 
     ``events``: rclpy's C++ EventsExecutor (several times less CPU per message than the Python
     executor); ``single``: SingleThreadedExecutor; ``auto``: events unless a node has a
@@ -224,7 +230,8 @@ def make_executor(kind, context, nodes=(), label=None):
 
 
 def run_node(make_node, label, args=None):
-    """``main`` of every project node: init, build with ``make_node()``, spin, clean shutdown.
+    """
+    ``main`` of every project node: init, build with ``make_node()``, spin, clean shutdown.
 
     Returns the exit code: 0 after Ctrl-C/SIGTERM (no traceback), 2 when rcl refuses the
     arguments or the node refuses its parameters (``ValueError``: the reason is printed, prefixed
@@ -236,7 +243,8 @@ def run_node(make_node, label, args=None):
 
 
 def run_nodes(makers, label, args=None):
-    """:func:`run_node` for several nodes in one process on one executor (a container).
+    """
+    :func:`run_node` for several nodes in one process on one executor (a container).
 
     ``makers``: ``[(name, make_node), ...]``; ``name`` (the node's fully qualified name, or None
     for a single node) prefixes a refusal (``label: /auv1/plant: reason``, exit 2), and a node
