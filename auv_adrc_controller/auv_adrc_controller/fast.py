@@ -11,13 +11,15 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Compiled closed loop (numba): the controllers of :mod:`.loops` plus the plant.
+"""
+Compiled closed loop (numba): the controllers of :mod:`.loops` plus the plant.
 
 The arithmetic of every block is written once, as numba-compiled step functions on explicit
 state next to its readable class (:func:`.td.td_step`, :func:`.eso.linear_eso_step`,
 :func:`.eso.rate_aided_eso_step`, :func:`.eso.nonlinear_eso_step`, :func:`.laws.law_u0`,
-:func:`.adrc.adrc_control`, :func:`.pid.pid_step`); the classes call them from Python, this module calls them from its
-closed loop on packed vectors. This module holds only the packing and the loop plumbing:
+:func:`.adrc.adrc_control`, :func:`.pid.pid_step`); the classes call them from Python, this
+module calls them from its closed loop on packed vectors. This module holds only the packing and
+the loop plumbing:
 
 * :func:`compile_loop` reads the numbers out of a *built* readable loop object (TD gains, the ESO's
   exact ZOH matrices from :meth:`LinearESO.matrices` or the nonlinear ESO's gains, exponents and
@@ -45,11 +47,11 @@ from __future__ import annotations
 
 import math
 
-import numba
-import numpy as np
-
 from auv_model.fast import actuator_update_fast, rk4_step_fast
 from auv_msgs_py.loops import LOOPS
+
+import numba
+import numpy as np
 
 from .adrc import Adrc, adrc_control
 from .eso import (eso_reset, linear_eso_step, LinearESO, M_N as ESO_M_N, nonlinear_eso_step,
@@ -58,7 +60,7 @@ from .laws import LinearLaw, Nlsef
 from .loops import depth_rate, nearest_angle, unwrap_step
 from .pid import (DepthCascadePid, P_NP, Pid, pid_reset, pid_step, Q_I,  # noqa: F401 (Q_I: tests)
                   ref_filter_step, ssa_kernel)
-from .td import FhanTD, ImprovedTD, LinearTD, td_step, TD_FHAN, TD_IMPROVED, TD_LINEAR, TD_NONE
+from .td import FhanTD, ImprovedTD, LinearTD, TD_FHAN, TD_IMPROVED, TD_LINEAR, TD_NONE, td_step
 
 __all__ = ['NotSupported', 'compile_loop', 'run_closed_loop', 'LOOP_ORDER', 'NPL', 'NSL']
 
@@ -145,7 +147,8 @@ def _pack_pid(pid, out, off):
 
 
 def compile_loop(kind, loop, dt0=0.01, dt=None):
-    """Packed parameter vector (``NPL``,) of a built readable ``loop`` of ``kind``.
+    """
+    Packed parameter vector (``NPL``,) of a built readable ``loop`` of ``kind``.
 
     ``dt0`` is the step of the first update (``LoopRuntime.nominal_dt``), ``dt`` that of the
     later ones (stamp differences); the ESO matrices are taken for both.
@@ -208,8 +211,10 @@ def _adrc_reset(p, o, s, so, y, u, ydot):
 
 @numba.njit(cache=True, nogil=True)
 def _adrc_update(p, o, s, so, ref, y, dt, mat, y_rate):
-    """Adrc.update(ref, y, dt, y_rate) with the ESO matrix set ``mat`` (0: first step, 1: later);
-    ``y_rate`` is used by the rate-aided ESO only."""
+    """
+    Adrc.update(ref, y, dt, y_rate) with the ESO matrix set ``mat`` (0: first step, 1: later);
+    ``y_rate`` is used by the rate-aided ESO only.
+    """
     v1, v2 = td_step(int(p[o + A_TDK]), s[so + S_X1], s[so + S_X2], ref, dt, p[o + A_TDR],
                      p[o + A_TDH0], p[o + A_TDK1], p[o + A_TDK2], p[o + A_TDYL], p[o + A_TDAL])
     s[so + S_X1] = v1
@@ -253,8 +258,10 @@ _ssa = ssa_kernel   # the measured yaw of a noisy sample, wrapped as SensorNoise
 # ---- loops --------------------------------------------------------------------------------
 @numba.njit(cache=True, nogil=True)
 def _loop_reset(p, s, z, th, psi, u, w, q, r, applied):
-    """``LoopRuntime`` reset: the loop restarts at the measured state with the actuator value
-    actually applied (``applied``: shaft speed for speed; the fin loops reset with it too)."""
+    """
+    ``LoopRuntime`` reset: the loop restarts at the measured state with the actuator value
+    actually applied (``applied``: shaft speed for speed; the fin loops reset with it too).
+    """
     typ = int(p[L_TYPE])
     if typ == SPEED_ADRC or typ == SPEED_PID:
         n = min(max(applied, p[L_B]), p[L_C])
@@ -312,7 +319,8 @@ def _loop_update(p, s, sp, z, th, psi, u, q, r, dt, mat):
 @numba.njit(cache=True, nogil=True)
 def run_closed_loop(x0, P, VC, dt_plant, substeps, period, period_ns, n, sp_t, sp_loop, sp_val, LP,
                     fin_max, shaft_max, NZ, oX, oC, oA, oS):
-    """The closed loop of ``auv sim``; returns (samples written, stable).
+    """
+    The closed loop of ``auv sim``; returns (samples written, stable).
 
     ``VC`` (m, 3): NED current of each plant step (m = 1: constant); ``NZ`` (n, 12): measurement
     errors of each sample (columns ``auv_model.environment.MEAS_CHANNELS``; 0 rows: none), as

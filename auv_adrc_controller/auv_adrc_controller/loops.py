@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Loop designs for the REMUS 100: speed, depth and heading, ADRC or PID, built by :func:`make_loop`.
+"""
+REMUS 100 loop designs: speed, depth and heading, ADRC or PID, built by :func:`make_loop`.
 
 Every loop has the same shell::
 
@@ -93,6 +94,7 @@ References
 .. [4] G. Stein, "Respect the unstable", IEEE Control Systems Magazine 23(4), 12-25, 2003;
    K. J. Astrom, R. M. Murray, "Feedback Systems", Princeton University Press, 2008
    (fundamental limitations: right-half-plane poles need a crossover above about 2p).
+
 """
 from __future__ import annotations
 
@@ -101,11 +103,11 @@ from typing import Any, Dict, Optional, Tuple
 
 from auv_msgs_py.loops import LOOPS as LOOP_ORDER
 
-from .adrc import DEBUG_LABELS, Adrc
+from .adrc import Adrc, DEBUG_LABELS
 from .eso import ESO_KINDS, LinearESO, NonlinearESO, RateAidedESO
-from .laws import LinearLaw, Nlsef
 from .jit import kernel
-from .pid import DepthCascadePid, Pid, heading_pid_gains, speed_pi_gains, ssa_kernel
+from .laws import LinearLaw, Nlsef
+from .pid import DepthCascadePid, heading_pid_gains, Pid, speed_pi_gains, ssa_kernel
 from .td import FhanTD, ImprovedTD, LinearTD
 
 __all__ = ['SpeedLoop', 'DepthLoop', 'HeadingLoop', 'make_loop', 'default_design',
@@ -131,7 +133,8 @@ def _unstable_rate(A, names, states) -> float:
 
 
 def _nomoto_t(steering) -> float:
-    """Nomoto's first-order time constant ``T = T1 + T2 - T3`` of the sway-yaw model [s].
+    """
+    Nomoto's first-order time constant ``T = T1 + T2 - T3`` of the sway-yaw model [s].
 
     ``r / delta_r = K (1 + T3 s) / ((1 + T1 s)(1 + T2 s))`` from the two-state (v, r) steering
     model; ``T < 0`` when one pole is unstable (a course-unstable vehicle; Fossen 2021, Ch. 7).
@@ -147,7 +150,8 @@ def _nomoto_t(steering) -> float:
 
 
 def default_design(kind: str, u0: float = 1.5, params=None) -> Dict[str, Any]:
-    """Default design numbers of one loop, derived from the decoupled model at ``u0``.
+    """
+    Default design numbers of one loop, derived from the decoupled model at ``u0``.
 
     Returns a flat dict (the keys accepted as ``**overrides`` by :func:`make_loop`).
     """
@@ -155,9 +159,9 @@ def default_design(kind: str, u0: float = 1.5, params=None) -> Dict[str, Any]:
     if kind == 'speed':
         a = float(d.speed.A[0, 0])              # surge pole [1/s], < 0
         wc = max(2.0 * abs(a), 0.2)             # closed loop ~2x faster than the open-loop pole
-        return dict(b0=d.b0_speed_shaft, omega_c=wc, omega_o=5.0 * wc, td_r=0.05, td_omega=wc,
-                    td_h0=1.0 / wc, u_min=0.0, u_max=p.shaft_speed_max, rate_limit=None,
-                    pid_omega=wc, a=a, u_trim=d.shaft_speed0)
+        return {'b0': d.b0_speed_shaft, 'omega_c': wc, 'omega_o': 5.0 * wc, 'td_r': 0.05,
+                'td_omega': wc, 'td_h0': 1.0 / wc, 'u_min': 0.0, 'u_max': p.shaft_speed_max,
+                'rate_limit': None, 'pid_omega': wc, 'a': a, 'u_trim': d.shaft_speed0}
     if kind == 'depth':
         A = d.diving.A
         i_q, i_th = d.diving.states.index('q'), d.diving.states.index('theta')
@@ -165,20 +169,20 @@ def default_design(kind: str, u0: float = 1.5, params=None) -> Dict[str, Any]:
         sigma_u = _unstable_rate(A, ('w', 'q', 'theta'), d.diving.states)
         wc_in = max(1.5 * max(w_pitch, 0.5), 2.0 * sigma_u)   # inner pitch loop
         wc_out = wc_in / 5.0                             # outer 5x slower (Prestero's rule)
-        return dict(structure='cascade', b0_pitch=d.b0_pitch, b0_depth=-u0,
-                    b0_depth3=d.b0_depth3, omega_c=wc_out, omega_o=5.0 * wc_out,
-                    omega_c_pitch=wc_in, omega_o_pitch=5.0 * wc_in,
-                    td_r=0.04, td_omega=wc_out, td_h0=1.0 / wc_out,
-                    theta_max=math.radians(10.0), u_max=p.fin_max, rate_limit=p.fin_rate_max,
-                    pid=dict(kpz=0.1 * 1.5 / u0 * 4.0, tz=50.0, kp_theta=5.0, kd_theta=2.0,
-                             ki_theta=0.3, w_dz=wc_out))
+        return {'structure': 'cascade', 'b0_pitch': d.b0_pitch, 'b0_depth': -u0,
+                'b0_depth3': d.b0_depth3, 'omega_c': wc_out, 'omega_o': 5.0 * wc_out,
+                'omega_c_pitch': wc_in, 'omega_o_pitch': 5.0 * wc_in, 'td_r': 0.04,
+                'td_omega': wc_out, 'td_h0': 1.0 / wc_out, 'theta_max': math.radians(10.0),
+                'u_max': p.fin_max, 'rate_limit': p.fin_rate_max,
+                'pid': {'kpz': 0.1 * 1.5 / u0 * 4.0, 'tz': 50.0, 'kp_theta': 5.0, 'kd_theta': 2.0,
+                        'ki_theta': 0.3, 'w_dz': wc_out}}
     if kind == 'heading':
         m = 1.0 / abs(d.b0_yaw)
         dmp = m / _nomoto_t(d.steering)      # < 0: the vehicle is course-unstable
         wc = 1.0
-        return dict(b0=d.b0_yaw, omega_c=wc, omega_o=5.0 * wc, td_r=0.1, td_omega=wc,
-                    td_h0=1.0 / wc, u_max=p.fin_max, rate_limit=p.fin_rate_max,
-                    pid_m=m, pid_d=dmp, pid_omega=wc)
+        return {'b0': d.b0_yaw, 'omega_c': wc, 'omega_o': 5.0 * wc, 'td_r': 0.1, 'td_omega': wc,
+                'td_h0': 1.0 / wc, 'u_max': p.fin_max, 'rate_limit': p.fin_rate_max, 'pid_m': m,
+                'pid_d': dmp, 'pid_omega': wc}
     raise ValueError(f"kind must be 'speed', 'depth' or 'heading', got {kind!r}")
 
 
@@ -218,8 +222,10 @@ def _adrc(order, b0, wc, wo, td, eso, law, u_min, u_max, rate_limit, td_r, td_om
 # ---- loop-level step functions (numba; shared with the compiled loop of :mod:`.fast`) --------
 @kernel
 def depth_rate(u, w, theta):
-    """Depth rate from the body velocities at zero roll: ``z' = -u sin(theta) + w cos(theta)``
-    (Fossen 2021, Eq. 2.40)."""
+    """
+    Depth rate from the body velocities at zero roll: ``z' = -u sin(theta) + w cos(theta)``
+    (Fossen 2021, Eq. 2.40).
+    """
     return -u * math.sin(theta) + w * math.cos(theta)
 
 
@@ -243,8 +249,10 @@ class _Loop:
         return self.core.debug
 
     def warm(self) -> None:
-        """Run the blocks' compiled step functions once on a copy (compiles them, or loads them
-        from numba's cache), so a node's first state is not delayed by it."""
+        """
+        Run the blocks' compiled step functions once on a copy (compiles them, or loads them
+        from numba's cache), so a node's first state is not delayed by it.
+        """
         import copy
 
         from auv_model.state import VehicleState
@@ -256,7 +264,8 @@ class _Loop:
 
 
 class SpeedLoop(_Loop):
-    """Surge speed ``u`` [m/s] -> propeller shaft speed [rad/s]; first-order ADRC or PI.
+    """
+    Surge speed ``u`` [m/s] -> propeller shaft speed [rad/s]; first-order ADRC or PI.
 
     ADRC: ``u' = f + b0_speed_shaft n`` (linearised at the trim shaft speed); PI by pole
     placement on ``u' = a u + b n`` (:func:`~auv_adrc_controller.pid.speed_pi_gains`).
@@ -289,7 +298,8 @@ class SpeedLoop(_Loop):
 
 
 class DepthLoop(_Loop):
-    """Depth [m, positive down] -> stern plane [rad]; cascade or single third-order ADRC, or PID.
+    """
+    Depth [m, positive down] -> stern plane [rad]; cascade or single third-order ADRC, or PID.
 
     See the module docstring for the structure choice and its evidence.
     """
@@ -363,7 +373,8 @@ class DepthLoop(_Loop):
 
 
 class HeadingLoop(_Loop):
-    """Heading (yaw) [rad] -> rudder [rad]; second-order ADRC or pole-placement PID, wrapped.
+    """
+    Heading (yaw) [rad] -> rudder [rad]; second-order ADRC or pole-placement PID, wrapped.
 
     The controller works on a continuous (unwrapped) yaw: the measured yaw is unwrapped step by
     step, and the setpoint is moved to the equivalent angle nearest the TD's current output
@@ -411,12 +422,15 @@ _LOOPS = {'speed': SpeedLoop, 'depth': DepthLoop, 'heading': HeadingLoop}
 
 def make_loop(kind: str, controller: str = 'adrc', td: str = 'improved', eso: str = 'linear',
               law: str = 'linear', u0: float = 1.5, params=None, **overrides):
-    """Build a loop design.
+    """
+    Build a loop design.
 
     Parameters
     ----------
     kind : {'speed', 'depth', 'heading'}
+        The loop.
     controller : {'adrc', 'pid'}
+        ADRC or the PID baseline.
     td : {'linear', 'fhan', 'improved'}
         Reference TD (ADRC only).
     eso : {'linear', 'nonlinear', 'rate_aided'}
@@ -425,12 +439,15 @@ def make_loop(kind: str, controller: str = 'adrc', td: str = 'improved', eso: st
         yaw r in heading); the first-order loops (speed, the depth cascade's outer loop) have no
         measured rate of their output's derivative and run the linear ESO.
     law : {'linear', 'nlsef'}
+        ADRC control law: :class:`~auv_adrc_controller.laws.LinearLaw` or
+        :class:`~auv_adrc_controller.laws.Nlsef` (ADRC only).
     u0 : float
         Operating surge speed [m/s] at which b0 and the bandwidths are derived.
     params : auv_model.params.Remus100Params, optional
         Vehicle parameters (published defaults if None).
     **overrides
         Any key of :func:`default_design` for that loop (unknown keys are refused).
+
     """
     if kind not in _LOOPS:
         raise ValueError(f"kind must be 'speed', 'depth' or 'heading', got {kind!r}")
@@ -439,7 +456,8 @@ def make_loop(kind: str, controller: str = 'adrc', td: str = 'improved', eso: st
     design = default_design(kind, u0, params)
     unknown = sorted(set(overrides) - set(design))
     if unknown:
-        raise ValueError(f'unknown override(s) {unknown} for {kind} loop; allowed: {sorted(design)}')
+        raise ValueError(f'unknown override(s) {unknown} for {kind} loop; '
+                         f'allowed: {sorted(design)}')
     for k, v in overrides.items():
         if isinstance(v, (int, float)) and not isinstance(v, bool) and not math.isfinite(v):
             raise ValueError(f'override {k} must be finite, got {v!r}')
@@ -448,9 +466,11 @@ def make_loop(kind: str, controller: str = 'adrc', td: str = 'improved', eso: st
 
 
 def _simulate(loop_depth, t_end=100.0, z_ref=10.0, dt=0.01, plant_dt=0.005, u0=1.5, params=None):
-    """Depth step on the full plant through the closed-loop engine
+    """
+    Depth step on the full plant through the closed-loop engine
     (:func:`auv_adrc_controller.engine.run_loops`): the depth loop under study and the speed loop
-    at ``u0``, rudder at 0; returns rows (t, z, theta, fin command), t = 0 included."""
+    at ``u0``, rudder at 0; returns rows (t, z, theta, fin command), t = 0 included.
+    """
     import numpy as np
     from auv_model.state import VehicleState
 
@@ -464,25 +484,27 @@ def _simulate(loop_depth, t_end=100.0, z_ref=10.0, dt=0.01, plant_dt=0.005, u0=1
 
 
 def step_metrics(rows, z_ref=10.0, band=0.1) -> Dict[str, float]:
-    """Metrics of a depth step (rows of :func:`_simulate`) with
+    """
+    Metrics of a depth step (rows of :func:`_simulate`) with
     :func:`auv_adrc_controller.metrics.step_metrics` (overshoot [% of the step], settling time
     into +/- ``band`` [s], nan if never; IAE; ``final_error = z_ref - z``), plus the fin travel
-    [rad] and the lowest pitch [rad]."""
+    [rad] and the lowest pitch [rad].
+    """
     import numpy as np
 
     from . import metrics as M
     t, z, th, fin = rows.T
     m = M.step_metrics(t, z, np.full_like(z, z_ref), band_pct=0.0, band_abs=band)
-    return dict(overshoot_pct=m['overshoot_pct'], settling_s=m['settling_s'], iae=m['iae'],
-                fin_tv_rad=M.total_variation(fin), final_error=m['final_error'],
-                theta_min=float(th.min()))
+    return {'overshoot_pct': m['overshoot_pct'], 'settling_s': m['settling_s'], 'iae': m['iae'],
+            'fin_tv_rad': M.total_variation(fin), 'final_error': m['final_error'],
+            'theta_min': float(th.min())}
 
 
 def compare_depth_structures(t_end: float = 100.0, params=None) -> Dict[str, Dict[str, float]]:
     """10 m depth step for the ADRC cascade, the single third-order ADRC and the PID cascade."""
     res = {}
-    for name, kw in (('cascade', {}), ('single', dict(structure='single', omega_c=0.2,
-                                                      omega_o=1.0)), ('pid', {})):
+    for name, kw in (('cascade', {}), ('single', {'structure': 'single', 'omega_c': 0.2,
+                                                  'omega_o': 1.0}), ('pid', {})):
         ctrl = 'pid' if name == 'pid' else 'adrc'
         loop = make_loop('depth', controller=ctrl, params=params, **kw)
         res[name] = step_metrics(_simulate(loop, t_end, params=params))

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Exact CDR bytes of an rclpy message, as they travel on the wire.
+"""
+Exact CDR bytes of an rclpy message, as they travel on the wire.
 
 ``rclpy.serialization.serialize_message`` (rmw_fastrtps_cpp's ``rmw_serialize``) returns a
 buffer whose length is Fast CDR's *estimated* size, not the serialized one: a JointState comes
@@ -61,8 +62,10 @@ _PLANS = {}
 
 
 def _plan(cls):
-    """``[(kind, field name, element size)]`` of a message class, from its ``SLOT_TYPES``
-    (cached: the walk then costs a few attribute reads per field)."""
+    """
+    ``[(kind, field name, element size)]`` of a message class, from its ``SLOT_TYPES``
+    (cached: the walk then costs a few attribute reads per field).
+    """
     plan = _PLANS.get(cls)
     if plan is not None:
         return plan
@@ -88,17 +91,21 @@ def _plan(cls):
 
 
 def _c_string_size(value):
-    """Bytes of a CDR string after its length: UTF-8 up to the first NUL (rclpy passes strings
-    to C, which ends them there), plus the terminating NUL."""
+    """
+    Bytes of a CDR string after its length: UTF-8 up to the first NUL (rclpy passes strings
+    to C, which ends them there), plus the terminating NUL.
+    """
     data = value.encode('utf-8')
     cut = data.find(0)
     return (len(data) if cut < 0 else cut) + 1
 
 
 def _walk(msg, pos, pads):
-    """End position of ``msg``'s CDR form starting at body offset ``pos``; appends the padding
+    """
+    End position of ``msg``'s CDR form starting at body offset ``pos``; appends the padding
     spans to ``pads``. An empty message is one uint8 (rosidl's
-    ``structure_needs_at_least_one_member``)."""
+    ``structure_needs_at_least_one_member``).
+    """
     plan = _plan(type(msg))
     if not plan:
         return pos + 1
@@ -131,8 +138,10 @@ def _walk(msg, pos, pads):
 
 
 def cdr_layout(msg):
-    """``(length, padding spans)`` of the CDR form of ``msg``, both counted in bytes from the
-    start of the serialized buffer (encapsulation header included)."""
+    """
+    ``(length, padding spans)`` of the CDR form of ``msg``, both counted in bytes from the
+    start of the serialized buffer (encapsulation header included).
+    """
     pads = []
     length = _walk(msg, 0, pads)
     return HEADER_SIZE + length, [(a + HEADER_SIZE, b + HEADER_SIZE) for a, b in pads]
@@ -158,16 +167,20 @@ class CdrError(ValueError):
 
 
 def _order(data):
-    """``'<'`` or ``'>'`` from the encapsulation header (representation id 0x0000 CDR_BE,
-    0x0001 CDR_LE; the options bytes are ignored)."""
+    """
+    ``'<'`` or ``'>'`` from the encapsulation header (representation id 0x0000 CDR_BE,
+    0x0001 CDR_LE; the options bytes are ignored).
+    """
     if len(data) < HEADER_SIZE or data[0] != 0 or data[1] not in (0, 1):
         raise CdrError(f'not a plain CDR payload (header {bytes(data[:HEADER_SIZE]).hex()})')
     return '<' if data[1] == 1 else '>'
 
 
 def _align(pos, n):
-    """``pos`` (absolute, header included) moved up to a multiple of ``n`` counted from the end
-    of the encapsulation header."""
+    """
+    ``pos`` (absolute, header included) moved up to a multiple of ``n`` counted from the end
+    of the encapsulation header.
+    """
     return HEADER_SIZE + -(-(pos - HEADER_SIZE) // n) * n
 
 
@@ -202,8 +215,10 @@ def _stamp(data, e):
 
 
 def read_odometry(data):
-    """``(stamp_ns, (x, y, z), (w, x, y, z), u)`` of a nav_msgs/Odometry: pose position and
-    orientation quaternion, twist linear x."""
+    """
+    ``(stamp_ns, (x, y, z), (w, x, y, z), u)`` of a nav_msgs/Odometry: pose position and
+    orientation quaternion, twist linear x.
+    """
     try:
         e = _order(data)
         stamp, pos = _stamp(data, e)
@@ -263,12 +278,14 @@ def read_float64_multi_array(data):
 
 # -- reading many messages at once -----------------------------------------------------------
 class _Batch:
-    """Vectorised reads of the same field in many CDR payloads: payload ``i`` is
+    """
+    Vectorised reads of the same field in many CDR payloads: payload ``i`` is
     ``data[start[i]:end[i]]`` (:class:`auv_bringup_scripts.mcap_io.MessageArrays`). Every
     position is an int64 array, one entry per payload, moved by the alignment rules of the
     per-message readers above, in each payload's own byte order. ``active`` masks say which
     payloads hold the field. A read past a payload's end marks it in ``bad`` instead of
-    raising; :meth:`check` then lets the per-message reader name that payload's problem."""
+    raising; :meth:`check` then lets the per-message reader name that payload's problem.
+    """
 
     def __init__(self, arrays):
         self.data, self.start, self.end = arrays.data, arrays.start, arrays.end
@@ -305,8 +322,10 @@ class _Batch:
         return HEADER_SIZE + self.start + -(-(pos - self.start - HEADER_SIZE) // n) * n
 
     def count(self, pos, active, min_size):
-        """``(uint32 count at pos aligned to 4, position after it)``; a count whose elements
-        (``min_size`` bytes or more each) cannot fit in the payload marks it bad."""
+        """
+        ``(uint32 count at pos aligned to 4, position after it)``; a count whose elements
+        (``min_size`` bytes or more each) cannot fit in the payload marks it bad.
+        """
         pos = self.align(pos, 4)
         n = self.num(pos, '<u4', active)[:, 0].astype(np.int64)
         pos = pos + 4
@@ -318,8 +337,10 @@ class _Batch:
         return pos + n
 
     def strings(self, pos, active):
-        """``(distinct strings, index of each payload's string, position after)``; a string is
-        cut at its first NUL and decoded as UTF-8 with replacement, as :func:`_string`."""
+        """
+        ``(distinct strings, index of each payload's string, position after)``; a string is
+        cut at its first NUL and decoded as UTF-8 with replacement, as :func:`_string`.
+        """
         n, pos = self.count(pos, active, 1)
         self.bad |= active & (pos + n > self.end)
         live = active & ~self.bad
@@ -335,8 +356,10 @@ class _Batch:
         return names, ids, pos + n
 
     def doubles(self, pos, active):
-        """``(values (n, largest count) nan-padded, counts, position after)`` of a float64[]
-        (an empty sequence is not aligned to 8, as :func:`_doubles`)."""
+        """
+        ``(values (n, largest count) nan-padded, counts, position after)`` of a float64[]
+        (an empty sequence is not aligned to 8, as :func:`_doubles`).
+        """
         n, pos = self.count(pos, active, 8)
         live = active & (n > 0)
         pos = np.where(live, self.align(pos, 8), pos)
@@ -360,8 +383,10 @@ class _Batch:
                                                             self.all)
 
     def check(self, arrays, reader):
-        """Raise the per-message ``reader``'s :class:`CdrError` for the first bad payload
-        (its ``index`` attribute: which payload)."""
+        """
+        Raise the per-message ``reader``'s :class:`CdrError` for the first bad payload
+        (its ``index`` attribute: which payload).
+        """
         if not self.bad.any():
             return
         i = int(np.argmax(self.bad))
@@ -376,9 +401,11 @@ class _Batch:
 
 
 def _distinct_rows(raw, few=32):
-    """``(distinct rows, index of each row's)`` of a uint8 matrix. The strings of a topic are
+    """
+    ``(distinct rows, index of each row's)`` of a uint8 matrix. The strings of a topic are
     nearly always a handful (frame ids, joint names, labels): those are found by comparing
-    every row with each new one; beyond ``few`` distinct rows, by sorting."""
+    every row with each new one; beyond ``few`` distinct rows, by sorting.
+    """
     ids = np.full(len(raw), -1, dtype=np.int64)
     keys = []
     while len(keys) < few:
@@ -393,16 +420,18 @@ def _distinct_rows(raw, few=32):
 
 
 def read_odometries(arrays):
-    """:func:`read_odometry` of every payload of ``arrays``: ``{stamp, x, y, z, qw, qx, qy,
-    qz, u}`` arrays (stamp int64 [ns])."""
+    """
+    :func:`read_odometry` of every payload of ``arrays``: ``{stamp, x, y, z, qw, qx, qy,
+    qz, u}`` arrays (stamp int64 [ns]).
+    """
     b = _Batch(arrays)
     stamp, pos = b.stamp()
     pos = b.align(b.skip_string(pos, b.all), 8)  # child_frame_id, then the pose doubles
     pose = b.num(pos, '<f8', b.all, 7)
     u = b.num(pos + 8 * (7 + 36), '<f8', b.all)[:, 0]
     b.check(arrays, read_odometry)
-    return dict(stamp=stamp, x=pose[:, 0], y=pose[:, 1], z=pose[:, 2], qw=pose[:, 6],
-                qx=pose[:, 3], qy=pose[:, 4], qz=pose[:, 5], u=u)
+    return {'stamp': stamp, 'x': pose[:, 0], 'y': pose[:, 1], 'z': pose[:, 2], 'qw': pose[:, 6],
+            'qx': pose[:, 3], 'qy': pose[:, 4], 'qz': pose[:, 5], 'u': u}
 
 
 def read_float64s(arrays):
@@ -410,14 +439,16 @@ def read_float64s(arrays):
     b = _Batch(arrays)
     v = b.num(b.start + HEADER_SIZE, '<f8', b.all)[:, 0]
     b.check(arrays, read_float64)
-    return dict(value=v)
+    return {'value': v}
 
 
 def read_joint_states(arrays, fields):
-    """The joints of :func:`read_joint_state` of every payload: ``{stamp, joints}`` with
+    """
+    The joints of :func:`read_joint_state` of every payload: ``{stamp, joints}`` with
     ``joints[name] = (message index, value)`` arrays, one entry per occurrence of ``name`` in a
     message's names whose ``fields[name]`` array (``'position'`` or ``'velocity'``) has an
-    element at that index; in message order, then name order."""
+    element at that index; in message order, then name order.
+    """
     b = _Batch(arrays)
     stamp, pos = b.stamp()
     count, pos = b.count(pos, b.all, 4)
@@ -446,13 +477,15 @@ def read_joint_states(arrays, fields):
             out[name] = (msg[order], value[order])
         else:
             out[name] = (np.zeros(0, np.int64), np.zeros(0))
-    return dict(stamp=stamp, joints=out)
+    return {'stamp': stamp, 'joints': out}
 
 
 def read_float64_multi_arrays(arrays):
-    """:func:`read_float64_multi_array` of every payload: ``{labels, label, data, count}``:
+    """
+    :func:`read_float64_multi_array` of every payload: ``{labels, label, data, count}``:
     the distinct first-dimension labels, each payload's index into them, its data as rows of a
-    nan-padded matrix and its data length."""
+    nan-padded matrix and its data length.
+    """
     b = _Batch(arrays)
     ndim, pos = b.count(b.start + HEADER_SIZE, b.all, 12)
     labels, label = [''], np.zeros(len(ndim), np.int64)
@@ -467,4 +500,4 @@ def read_float64_multi_arrays(arrays):
     b.take(pos - 4, 4, b.all)
     data, count, _ = b.doubles(pos, b.all)
     b.check(arrays, read_float64_multi_array)
-    return dict(labels=labels, label=label, data=data, count=count)
+    return {'labels': labels, 'label': label, 'data': data, 'count': count}

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""rosbag2-compatible MCAP writing and reading: the recorder, ``auv sim``, play, info, report.
+"""
+rosbag2-compatible MCAP writing and reading: the recorder, ``auv sim``, play, info, report.
 
 Files follow ``shared/reference/mcap_ros2_conventions.md``: profile ``ros2``; one schema per type,
 encoding ``ros2msg`` with the full concatenated definition built from the installed ``.msg`` files
@@ -34,15 +35,15 @@ import sys
 import time
 from typing import Dict, Iterator, List, Optional
 
-import numpy as np
-from mcap.exceptions import McapError
+from auv_msgs_py import qos as qos_mod
+
 from mcap.data_stream import ReadDataStream
+from mcap.exceptions import McapError
 from mcap.records import (Channel, Chunk, Footer, Header, Message, MessageIndex, Schema,
                           Statistics)
 from mcap.stream_reader import get_chunk_data_stream, StreamReader
 from mcap.writer import CompressionType, IndexType, Writer
-
-from auv_msgs_py import qos as qos_mod
+import numpy as np
 
 __all__ = ['BagError', 'BagWriteError', 'BagReadError', 'BagWriter', 'BagReader', 'BagSummary',
            'TopicSummary', 'BagMessage', 'MessageArrays', 'iter_messages', 'message_definition',
@@ -156,7 +157,8 @@ _DEF_CACHE = {}
 
 
 def message_definition(type_name):
-    """``(encoding, data)`` of the MCAP schema of ``type_name`` (``pkg/msg/Type``), as rosbag2.
+    """
+    ``(encoding, data)`` of the MCAP schema of ``type_name`` (``pkg/msg/Type``), as rosbag2.
 
     ``ros2msg`` with the concatenated .msg texts; ``ros2idl`` if a .msg is missing; ``("", b"")``
     if the type is not installed (rosbags and rosbag2 accept that; never ``unknown``).
@@ -236,7 +238,7 @@ def _suffix_problem(path):
 @dataclasses.dataclass
 class _Topic:
     name: str
-    type: str
+    type_name: str
     qos_yaml: str
     type_hash: str
     schema: Optional[tuple] = None
@@ -247,7 +249,8 @@ class _Topic:
 
 
 class BagWriter:
-    """Write raw CDR messages into a rosbag2-compatible MCAP file.
+    """
+    Write raw CDR messages into a rosbag2-compatible MCAP file.
 
     ``BagWriter(path, overwrite=False, chunk_flush_s=1.0)``; then :meth:`add_topic`, :meth:`write`
     (or :meth:`write_message`) and :meth:`close` (also a context manager). ``max_duration_s`` /
@@ -335,24 +338,26 @@ class BagWriter:
             raise BagWriteError(self._failed) from None
 
     def _register(self, t):
-        if t.type not in self._schemas:
-            enc, data = t.schema if t.schema is not None else message_definition(t.type)
-            self._schemas[t.type] = self._io(
-                lambda: self._writer.register_schema(t.type, enc, data))
+        if t.type_name not in self._schemas:
+            enc, data = t.schema if t.schema is not None else message_definition(t.type_name)
+            self._schemas[t.type_name] = self._io(
+                lambda: self._writer.register_schema(t.type_name, enc, data))
         metadata = {'offered_qos_profiles': t.qos_yaml, 'topic_type_hash': t.type_hash}
         t.channel_id = self._io(lambda: self._writer.register_channel(
-            t.name, 'cdr', self._schemas[t.type], metadata=metadata))
+            t.name, 'cdr', self._schemas[t.type_name], metadata=metadata))
 
     def add_topic(self, name, type_name, qos_specs=None, qos_yaml=None, topic_type_hash=None,
                   schema=None):
-        """Declare a topic. ``qos_specs``: list of :class:`auv_msgs_py.qos.QosSpec` (one per
+        """
+        Declare a topic. ``qos_specs``: list of :class:`auv_msgs_py.qos.QosSpec` (one per
         publisher; default: the contract profile if ``name`` is a contract topic, else none);
         ``qos_yaml`` overrides with ready-made rosbag2 YAML; ``schema`` = ``(encoding, bytes)``
-        overrides the definition looked up from the installed packages. Returns the channel id."""
+        overrides the definition looked up from the installed packages. Returns the channel id.
+        """
         if name in self._topics:
             t = self._topics[name]
-            if t.type != type_name:
-                raise BagError(f'topic {name} already recorded as {t.type}, not {type_name}')
+            if t.type_name != type_name:
+                raise BagError(f'topic {name} already recorded as {t.type_name}, not {type_name}')
             return t.channel_id
         if qos_yaml is None:
             if qos_specs is None:
@@ -370,7 +375,7 @@ class BagWriter:
 
     @property
     def topics(self):
-        return {name: (t.type, t.count) for name, t in self._topics.items()}
+        return {name: (t.type_name, t.count) for name, t in self._topics.items()}
 
     # -- writing --------------------------------------------------------------------------
     def write(self, topic, data, log_time_ns, publish_time_ns=None):
@@ -462,7 +467,7 @@ class BagWriter:
             except yaml.YAMLError:
                 qos = []
             topics.append({'topic_metadata': {
-                'name': t.name, 'type': t.type, 'serialization_format': 'cdr',
+                'name': t.name, 'type': t.type_name, 'serialization_format': 'cdr',
                 'offered_qos_profiles': qos, 'type_description_hash': t.type_hash},
                 'message_count': t.file_count})
         meta = {
@@ -515,7 +520,7 @@ class BagWriter:
 @dataclasses.dataclass
 class TopicSummary:
     name: str
-    type: str
+    type: str  # noqa: A003 - public field, named as rosbag2's topic metadata ('type')
     count: int = 0
     first_ns: Optional[int] = None
     last_ns: Optional[int] = None
@@ -561,8 +566,10 @@ class BagSummary:
 
 @dataclasses.dataclass
 class DamagedChunk:
-    """A chunk whose data cannot be read (bit flip, bad copy): skipped, the rest of the file is
-    read. ``messages`` comes from the chunk's message indexes (outside the chunk), if readable."""
+    """
+    A chunk whose data cannot be read (bit flip, bad copy): skipped, the rest of the file is
+    read. ``messages`` comes from the chunk's message indexes (outside the chunk), if readable.
+    """
 
     offset: int
     reason: str
@@ -582,8 +589,10 @@ class _CorruptChunk(Exception):
 
 
 def _corrupt(chunk, offset, exc):
-    """:class:`_CorruptChunk` for a failure reading ``chunk``, with the reason (``zstd: ...``,
-    ``CRC mismatch``, ...)."""
+    """
+    :class:`_CorruptChunk` for a failure reading ``chunk``, with the reason (``zstd: ...``,
+    ``CRC mismatch``, ...).
+    """
     name = type(exc).__name__
     if name == 'ZstdError':
         reason = f'zstd: {exc}'
@@ -597,8 +606,10 @@ def _corrupt(chunk, offset, exc):
 
 
 def _chunk_records(chunk, offset, want_ids=None):
-    """The records inside ``chunk`` (decompressed, CRC checked); :class:`_CorruptChunk` if the
-    chunk cannot be read, with the reason."""
+    """
+    The records inside ``chunk`` (decompressed, CRC checked); :class:`_CorruptChunk` if the
+    chunk cannot be read, with the reason.
+    """
     try:
         return _break_chunk(chunk, want_ids)
     except Exception as exc:  # noqa: B902 - any failure inside one chunk damages that chunk only
@@ -611,8 +622,10 @@ _MESSAGE_HEAD = struct.Struct('<HIQQ')  # channel_id, sequence, log_time, publis
 
 
 def _walk_records(data, start, end):
-    """``(opcode, body start, record end)`` of every record of ``data[start:end]`` in order. A
-    record running past ``end`` raises ValueError (its length cannot be trusted)."""
+    """
+    ``(opcode, body start, record end)`` of every record of ``data[start:end]`` in order. A
+    record running past ``end`` raises ValueError (its length cannot be trusted).
+    """
     pos = start
     while pos < end:
         if pos + 9 > end:
@@ -634,11 +647,13 @@ def _chunk_data(chunk):
 
 
 def _break_chunk(chunk, want_ids=None):
-    """The Schema, Channel and Message records of a chunk (others skipped), as the mcap
+    """
+    The Schema, Channel and Message records of a chunk (others skipped), as the mcap
     library's ``breakup_chunk`` returns them, with the message records unpacked by one struct
     call each instead of five stream reads (a third of a report's time on a long bag); messages
     of channels not in ``want_ids`` (None: all) are skipped unbuilt. A record running past the
-    end of the chunk raises ValueError."""
+    end of the chunk raises ValueError.
+    """
     data = _chunk_data(chunk)
     view = memoryview(data)
     out = []
@@ -657,8 +672,11 @@ def _break_chunk(chunk, want_ids=None):
 
 @dataclasses.dataclass
 class _ChunkTable:
-    """The message records of one decompressed chunk as arrays, in file order: channel id, log
-    time, and where each payload starts and ends in ``data`` (a uint8 array of the chunk)."""
+    """
+    The message records of one decompressed chunk as arrays, in file order: channel id, log
+    time, and where each payload starts and ends in ``data`` (a uint8 array of the chunk).
+    """
+
     data: np.ndarray
     channel: np.ndarray
     log_time: np.ndarray
@@ -676,8 +694,10 @@ def _gather_le(arr, pos, n, dtype):
 
 
 def _index_entries(f, ci):
-    """``(channel ids, log times, record offsets)`` of a chunk from its message index records
-    (outside the chunk, uncompressed), or None if it has none or they are unreadable."""
+    """
+    ``(channel ids, log times, record offsets)`` of a chunk from its message index records
+    (outside the chunk, uncompressed), or None if it has none or they are unreadable.
+    """
     if not ci.message_index_offsets:
         return None
     first = min(ci.message_index_offsets.values())
@@ -701,10 +721,12 @@ def _index_entries(f, ci):
 
 
 def _table_from_index(arr, entries):
-    """:class:`_ChunkTable` of the chunk bytes ``arr`` from its message index ``entries``, or
+    """
+    :class:`_ChunkTable` of the chunk bytes ``arr`` from its message index ``entries``, or
     None unless they describe every message record exactly: each indexed offset holds a message
     record of that channel and log time inside the chunk, and the bytes between them hold only
-    other records (schemas, channels), so no message is missing from the index."""
+    other records (schemas, channels), so no message is missing from the index.
+    """
     cids, times, offs = entries
     size = len(arr)
     order = np.argsort(offs, kind='stable')
@@ -737,8 +759,10 @@ def _table_from_index(arr, entries):
 
 
 def _table_from_walk(arr):
-    """:class:`_ChunkTable` of the chunk bytes ``arr`` found record by record (a chunk without
-    usable message indexes); ValueError if a record is torn."""
+    """
+    :class:`_ChunkTable` of the chunk bytes ``arr`` found record by record (a chunk without
+    usable message indexes); ValueError if a record is torn.
+    """
     raw = arr.tobytes()
     rows = [(body, end) for op, body, end in _walk_records(raw, 0, len(raw))
             if op == _OP_MESSAGE]
@@ -781,7 +805,7 @@ def _read_record_at(f, offset, cls):
 @dataclasses.dataclass
 class BagMessage:
     topic: str
-    type: str
+    type: str  # noqa: A003 - public field, named as rosbag2's topic metadata ('type')
     log_time: int
     publish_time: int
     sequence: int
@@ -790,8 +814,11 @@ class BagMessage:
 
 @dataclasses.dataclass
 class MessageArrays:
-    """Messages of one topic as arrays: ``log_time`` [ns] (int64) and where each CDR payload
-    lies in ``data`` (uint8; a whole chunk), message ``i`` being ``data[start[i]:end[i]]``."""
+    """
+    Messages of one topic as arrays: ``log_time`` [ns] (int64) and where each CDR payload
+    lies in ``data`` (uint8; a whole chunk), message ``i`` being ``data[start[i]:end[i]]``.
+    """
+
     topic: str
     log_time: np.ndarray
     data: np.ndarray
@@ -807,7 +834,8 @@ class MessageArrays:
 
 
 class BagReader:
-    """Read an MCAP file written by us, rosbag2 or anyone else.
+    """
+    Read an MCAP file written by us, rosbag2 or anyone else.
 
     A complete file is read through its summary and indexes (messages in log-time order). A file
     without a valid footer (killed writer, copy cut short) is scanned record by record up to the
@@ -897,7 +925,7 @@ class BagReader:
         # chunks, each decompressed and CRC checked and its records found through the message
         # indexes (checked against the records, :func:`_table_from_index`). This pass also
         # finds corrupt chunks; then the counts are those of the readable messages.
-        counted = {name: 0 for name in topics}
+        counted = dict.fromkeys(topics, 0)
         with open(self.path, 'rb') as f:
             for _ci, table in self._chunk_tables(f, summ, None):
                 for cid in np.unique(table.channel).tolist():
@@ -915,9 +943,11 @@ class BagReader:
                 topics[name].count = n
 
     def _chunk_tables(self, f, summ, want_ids):
-        """``(chunk index, _ChunkTable)`` of every readable chunk holding a channel of
+        """
+        ``(chunk index, _ChunkTable)`` of every readable chunk holding a channel of
         ``want_ids`` (None: every chunk), in file order; a corrupt chunk is recorded (with the
-        message count of its indexes) and skipped."""
+        message count of its indexes) and skipped.
+        """
         chunks = sorted(_chunks_holding(summ, want_ids), key=lambda ci: ci.chunk_start_offset)
         for ci in chunks:
             try:
@@ -944,12 +974,14 @@ class BagReader:
                      end_ns=ci.message_end_time)
 
     def _scan(self, validate_crcs=False):
-        """Yield (record, None) for every readable record; finally (None, problem or '').
+        """
+        Yield (record, None) for every readable record; finally (None, problem or '').
 
         Chunks are opened here, one by one: a corrupt chunk is skipped (and listed in the
         summary's ``damaged``, with the message count of the message indexes that follow it)
         and the scan goes on with the next record. A torn record ends the scan (its length
-        field cannot be trusted, so nothing after it can be found)."""
+        field cannot be trusted, so nothing after it can be found).
+        """
         with open(self.path, 'rb') as f:
             reader = StreamReader(f, skip_magic=False, emit_chunks=True,
                                   validate_crcs=validate_crcs)
@@ -1060,12 +1092,14 @@ class BagReader:
         yield from msgs
 
     def message_arrays(self, topics) -> Iterator['MessageArrays']:
-        """The messages of ``topics`` as :class:`MessageArrays` pieces (each of one topic, in
+        """
+        The messages of ``topics`` as :class:`MessageArrays` pieces (each of one topic, in
         file order; a topic's messages in log-time order are its pieces' messages sorted
         stably by log time, as :meth:`messages` orders them). A complete file is read chunk by
         chunk through its indexes, a piece per chunk and topic, without building a Python
         object per message; other files (truncated, no summary) through :meth:`messages`, a
-        piece per topic. Corrupt chunks are skipped and recorded as in :meth:`messages`."""
+        piece per topic. Corrupt chunks are skipped and recorded as in :meth:`messages`.
+        """
         wanted = set(topics)
         if self.complete and not getattr(self, '_index_problem', ''):
             from mcap.reader import make_reader
@@ -1097,10 +1131,12 @@ class BagReader:
                                 ends - lens, ends)
 
     def _indexed_messages(self, wanted, log_time_order):
-        """Messages through the summary's chunk indexes, one chunk at a time, so a corrupt
+        """
+        Messages through the summary's chunk indexes, one chunk at a time, so a corrupt
         chunk is skipped (and recorded) and every other chunk is still read. Log-time order
         across overlapping chunks: a message is released once no unread chunk can hold an
-        earlier one (ties keep file order, as the mcap reader does)."""
+        earlier one (ties keep file order, as the mcap reader does).
+        """
         import heapq
 
         from mcap.reader import make_reader
@@ -1171,8 +1207,10 @@ class BagReader:
                                  rec.publish_time, rec.sequence, rec.data)
 
     def validate_crcs(self):
-        """Scan the whole file checking chunk and data-section CRCs; returns messages counted.
-        Raises :class:`BagReadError` on a mismatch or a torn record."""
+        """
+        Scan the whole file checking chunk and data-section CRCs; returns messages counted.
+        Raises :class:`BagReadError` on a mismatch or a torn record.
+        """
         n = 0
         for rec, prob in self._scan(validate_crcs=True):
             if rec is None:
@@ -1210,7 +1248,8 @@ def iter_messages(path, topics=None) -> Iterator[BagMessage]:
 
 
 def salvage(src, dst, overwrite=False):
-    """Copy every readable message of a truncated or damaged file into a new, finished ``dst``.
+    """
+    Copy every readable message of a truncated or damaged file into a new, finished ``dst``.
 
     Returns ``(messages copied, summary of src)``; the summary's ``truncated``/``problem`` and
     ``damaged`` say what was dropped. Raises :class:`BagReadError` if nothing is readable. The

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Missions as data: parse and validate a mission YAML, and step through it (pure; no rclpy).
+"""
+Missions as data: parse and validate a mission YAML, and step through it (pure; no rclpy).
 
 A mission is a list of steps, run in order by the mission player
 (:mod:`auv_bringup_scripts.nodes.mission_player`)::
@@ -46,11 +47,10 @@ measured values and returns the setpoints to publish now; the node only feeds it
 from dataclasses import dataclass, field
 import math
 
-from auv_msgs_py.validate import validate_setpoint, ValidationError
-from auv_msgs_py.yaml_numbers import FileReadError, read_text
-
 from auv_bringup_scripts.argtypes import did_you_mean
 from auv_bringup_scripts.processes import Checker, load_yaml_with_lines, SystemFileError
+from auv_msgs_py.validate import validate_setpoint, ValidationError
+from auv_msgs_py.yaml_numbers import FileReadError, read_text
 
 __all__ = ['MissionError', 'Step', 'Mission', 'load_mission', 'parse_mission', 'MissionRunner',
            'DEFAULT_TOL', 'measured_value', 'setpoint_error', 'show_value', 'show_plant',
@@ -71,8 +71,10 @@ class MissionError(SystemFileError):
 
 
 def measured_value(kind, state):
-    """The measured ``kind`` of an ``OdometryState`` (convert.parse_odometry): depth = z [m],
-    speed = surge u [m/s], heading = yaw ψ [rad]."""
+    """
+    The measured ``kind`` of an ``OdometryState`` (convert.parse_odometry): depth = z [m],
+    speed = surge u [m/s], heading = yaw ψ [rad].
+    """
     if kind == 'depth':
         return float(state.position[2])
     if kind == 'speed':
@@ -315,7 +317,8 @@ def _plant_step(ck, raw, key, line):
 
 
 class MissionRunner:
-    """Steps through a :class:`Mission`; pure and clock-agnostic.
+    """
+    Steps through a :class:`Mission`; pure and clock-agnostic.
 
     Call :meth:`update` periodically with the mission time ``t`` [s] (0 at the start) and the
     measured values ``{kind: SI value}`` (may miss kinds not yet known). It returns

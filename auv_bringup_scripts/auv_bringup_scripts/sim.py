@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Headless scenario runner behind ``auv sim``: the same cores as the ROS nodes, in-process.
+"""
+Headless scenario runner behind ``auv sim``: the same cores as the ROS nodes, in-process.
 
 :func:`run` builds a scenario's plant and loops and steps them through the closed-loop engine
 (:mod:`auv_adrc_controller.engine`): one step does exactly what one lockstep step of the ROS graph
@@ -27,11 +28,11 @@ With ``record`` the run is written as MCAP with the topics, types and QoS of the
 from dataclasses import dataclass, field
 import math
 
-import numpy as np
-
 from auv_msgs_py import frames, topics, yaml_numbers
 from auv_msgs_py import loops as loops_registry
 from auv_msgs_py.frames import JOINT_PROPELLER, JOINT_RUDDER, JOINT_STERN_PLANE
+
+import numpy as np
 
 __all__ = ['Scenario', 'SimResult', 'ScenarioError', 'BackendError', 'load_scenario',
            'scenario_from_dict', 'run', 'compare', 'SCENARIO_KEYS', 'BACKENDS']
@@ -249,8 +250,10 @@ class SimResult:
         return float(self.t[-1] - self.t[0] + self.scenario.period) / max(self.wall_s, 1e-12)
 
     def metrics(self):
-        """Per-loop tracking metrics, settling band from the loop registry, and per-actuator effort
-        (:func:`auv_adrc_controller.metrics.actuator_metrics`), the functions of ``auv report``."""
+        """
+        Per-loop tracking metrics, settling band from the loop registry, and per-actuator effort
+        (:func:`auv_adrc_controller.metrics.actuator_metrics`), the functions of ``auv report``.
+        """
         from auv_adrc_controller import metrics as M
         from auv_model.params import Remus100Params
         out = {}
@@ -272,8 +275,10 @@ class SimResult:
 
 
 def measured(res, kind):
-    """The ground-truth value loop ``kind`` controls in a :class:`SimResult`: depth [m], surge
-    speed [m/s] or heading [rad]."""
+    """
+    The ground-truth value loop ``kind`` controls in a :class:`SimResult`: depth [m], surge
+    speed [m/s] or heading [rad].
+    """
     if kind == 'depth':
         return res.position[:, 2]
     if kind == 'speed':
@@ -303,8 +308,10 @@ def initial_state(scn):
 
 
 def environment(scn, mean=None):
-    """``(CurrentModel, SensorNoise or None)`` of a scenario; ``mean`` replaces its mean
-    current."""
+    """
+    ``(CurrentModel, SensorNoise or None)`` of a scenario; ``mean`` replaces its mean
+    current.
+    """
     from auv_model.environment import CurrentModel, SensorNoise
     cur, noi = scn.current, scn.noise
     if mean is None:
@@ -359,7 +366,8 @@ class BackendError(ScenarioError):
 
 
 def run(scn, record=None, overrides=None, overwrite=False, progress=None, backend='auto'):
-    """Simulate ``scn``; optionally write the MCAP file ``record``. Returns a :class:`SimResult`.
+    """
+    Simulate ``scn``; optionally write the MCAP file ``record``. Returns a :class:`SimResult`.
 
     ``overrides`` maps loop -> parameter overrides (e.g. ``{'depth': {'controller': 'pid'}}``).
     A run whose state diverges (non-finite, or deeper than 1000 m) stops early with
@@ -410,8 +418,10 @@ def result(scn, trace):
 
 
 def signals(res):
-    """The recorded signals of a :class:`SimResult` by name (``position.depth``, ``command.speed``,
-    ``actuator.rudder``, ...), each an (N,) array."""
+    """
+    The recorded signals of a :class:`SimResult` by name (``position.depth``, ``command.speed``,
+    ``actuator.rudder``, ...), each an (N,) array.
+    """
     out = {'t': res.t}
     for name, arr, cols in (('position', res.position, ('north', 'east', 'depth')),
                             ('euler', res.euler, ('phi', 'theta', 'psi')),
@@ -423,7 +433,8 @@ def signals(res):
 
 
 def compare(scn, overrides=None):
-    """Run ``scn`` on the python and the compiled backend; returns ``(diff, python, compiled)``.
+    """
+    Run ``scn`` on the python and the compiled backend; returns ``(diff, python, compiled)``.
 
     ``diff`` maps each signal of :func:`signals` to the largest absolute difference between the
     two runs (both NaN counts as equal; runs of different length or stability give ``inf``).
@@ -445,8 +456,10 @@ def compare(scn, overrides=None):
 
 
 class _Recorder:
-    """Writes a run with the ROS recorder's layout (topics and types of DESIGN.md; frames and
-    odom covariance as the plant node in the root namespace publishes them)."""
+    """
+    Writes a run with the ROS recorder's layout (topics and types of DESIGN.md; frames and
+    odom covariance as the plant node in the root namespace publishes them).
+    """
 
     def __init__(self, path, overwrite, loops, noise=None):
         from auv_bringup_scripts.mcap_io import BagWriter

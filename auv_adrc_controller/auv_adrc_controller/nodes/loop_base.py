@@ -11,13 +11,14 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Shared ROS shell of the three controller nodes (``speed_controller``, ``depth_controller``,
+"""
+Shared ROS shell of the three controller nodes (``speed_controller``, ``depth_controller``,
 ``heading_controller``).
 
 It only wires: ROS parameters -> :func:`auv_adrc_controller.runtime.build_loop`; ``odom`` ->
 :func:`auv_msgs_py.convert.parse_odometry` -> :class:`~auv_adrc_controller.runtime.LoopRuntime` ->
-:func:`auv_msgs_py.convert.build_joint_command` -> ``actuators/cmd`` (stamped with the odom stamp it
-answers); ``setpoint/<loop>`` -> validated setpoint -> ``<loop>_controller/active_setpoint``
+:func:`auv_msgs_py.convert.build_joint_command` -> ``actuators/cmd`` (stamped with the odom stamp
+it answers); ``setpoint/<loop>`` -> validated setpoint -> ``<loop>_controller/active_setpoint``
 (what the loop applies, latched: the confirmation ``auv setpoint`` waits for); a watchdog timer ->
 failsafe; ``/diagnostics``.
 
@@ -36,23 +37,22 @@ old value stays; an accepted change swaps the loop in bumplessly (reset to the m
 import math
 import time
 
-from rclpy.clock import Clock, ClockType
-from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.node import Node
-from diagnostic_msgs.msg import DiagnosticArray
-from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import SetParametersResult
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64, Float64MultiArray
-
-from auv_msgs_py import convert, qos, topics
-from auv_msgs_py.nodes import shell
-from auv_msgs_py.frames import resolve_frames
-from auv_msgs_py.validate import SETPOINT_LIMITS, ValidationError
-
 from auv_adrc_controller.runtime import (build_loop, COMMON_PARAMETERS, LOOP_JOINT,  # noqa: F401
                                          loop_parameters, LoopRuntime)
 from auv_adrc_controller.setpoint_inbox import SetpointInbox
+from auv_msgs_py import convert, qos, topics
+from auv_msgs_py.frames import resolve_frames
+from auv_msgs_py.nodes import shell
+from auv_msgs_py.validate import SETPOINT_LIMITS, ValidationError
+
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, Float64MultiArray
 
 
 #: ``setpoint``: the loop's setpoint from the start (SI, as on ``setpoint/<loop>``); NaN = none.
@@ -146,7 +146,8 @@ class LoopNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0, lambda: self.publish_diagnostics(periodic=True), clock=steady)
         self.create_timer(0.25, self._log_setpoint_summary, clock=steady)
-        self.get_logger().info(f'{kind} loop up ({self.loop_values["controller"]}): ' + describe(loop))
+        self.get_logger().info(f'{kind} loop up ({self.loop_values["controller"]}): '
+                               + describe(loop))
 
     def now_s(self):
         return self.get_clock().now().nanoseconds * 1e-9
@@ -174,7 +175,8 @@ class LoopNode(Node):
             self.get_logger().error(self.gap_text)
             self.publish_diagnostics()
         elif was_failsafe:
-            self.get_logger().info('fresh odom: leaving failsafe, loop reset to the measured state')
+            self.get_logger().info('fresh odom: leaving failsafe, loop reset to the measured '
+                                   'state')
         self.last_state = state
         for answer in self.rt.take_answers():  # held steps released by this state
             self._publish_command(*answer)

@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``recorder`` node: the MCAP recorder as a standalone executable for bringup.
+"""
+``recorder`` node: the MCAP recorder as a standalone executable for bringup.
 
 Same options as ``auv bag record``; ROS arguments follow ``--ros-args`` (``-r __ns:=/auv1``,
 ``-r __node:=...``)::
@@ -29,13 +30,13 @@ import sys
 import time
 from typing import Dict
 
+from auv_bringup_scripts import recorder
+from auv_bringup_scripts.argtypes import node_main
+from auv_bringup_scripts.recorder import match_qos, offered_specs, select_topics, SUB_DEPTH
+from auv_msgs_py.nodes import shell
+
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-from auv_msgs_py.nodes import shell
-from auv_bringup_scripts.argtypes import node_main
-from auv_bringup_scripts import recorder
-from auv_bringup_scripts.recorder import match_qos, offered_specs, select_topics, SUB_DEPTH
 
 __all__ = ['RecorderNode', 'run', 'main']
 
@@ -50,8 +51,10 @@ class _TopicState:
 
 
 class RecorderNode(Node):
-    """Discovers the topics ``config`` asks for and writes every message to ``writer``;
-    ``stop.set()`` on a write error (kept in :attr:`error`)."""
+    """
+    Discovers the topics ``config`` asks for and writes every message to ``writer``;
+    ``stop.set()`` on a write error (kept in :attr:`error`).
+    """
 
     def __init__(self, config, writer, stop, context=None, **kwargs):
         super().__init__('recorder', context=context, start_parameter_services=False, **kwargs)
@@ -171,11 +174,13 @@ class RecorderNode(Node):
 
 
 def run(config, ros_args=(), out=None, stop=None, restore=None):
-    """Record until SIGINT/SIGTERM (or a write error). Returns the exit code (0 ok, 1 error).
+    """
+    Record until SIGINT/SIGTERM (or a write error). Returns the exit code (0 ok, 1 error).
 
     ``stop``/``restore``: a :class:`~auv_bringup_scripts.recorder.StopFlag` the caller already
     set SIGINT/SIGTERM to, and the handlers to put back at the end; by default they are set
-    here."""
+    here.
+    """
     out = out or sys.stdout
     if stop is None:
         stop = recorder.StopFlag()

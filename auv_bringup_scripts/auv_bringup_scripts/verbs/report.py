@@ -61,8 +61,10 @@ def clean_json(obj):
 
 
 def _load(path, ns):
-    """[(namespace, run)] of one bag (every vehicle in it unless ``ns`` names one), or an error
-    message (str) for the user."""
+    """
+    [(namespace, run)] of one bag (every vehicle in it unless ``ns`` names one), or an error
+    message (str) for the user.
+    """
     from auv_bringup_scripts import report
     from auv_bringup_scripts.mcap_io import BagError, BagReader
     try:
@@ -95,10 +97,12 @@ def _csv_refused(args, multi):
 
 
 def report_runs(loaded, band, echo=True):
-    """Metrics of each run of ``loaded`` = [(label, where, run)], printed unless not ``echo``
+    """
+    Metrics of each run of ``loaded`` = [(label, where, run)], printed unless not ``echo``
     (whole-run table and per-step table; with a ``== label (where) ==`` line when there are
     several runs). Returns
-    ``([(label, run, metrics)], the last run's per-step rows)``."""
+    ``([(label, run, metrics)], the last run's per-step rows)``.
+    """
     from auv_bringup_scripts import report
     items, step_rows = [], []
     for label, where, run in loaded:

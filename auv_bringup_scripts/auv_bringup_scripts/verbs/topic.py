@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``auv topic list|info|echo|hz|pub``: look at and publish on the running graph (like
+"""
+``auv topic list|info|echo|hz|pub``: look at and publish on the running graph (like
 ``ros2 topic``).
 
 * ``list`` (``-t`` types, ``-c`` count, ``-v`` publisher/subscriber counts), ``info`` (``-v``:
@@ -27,10 +28,10 @@
   contract's QoS (:func:`auv_msgs_py.qos.qos_for_topic`) and must carry the contract's type;
   others ros2cli's ``default`` profile (reliable, volatile, keep last 10).
 """
+from collections import deque
 import math
 import sys
 import time
-from collections import deque
 
 from auv_bringup_scripts.argtypes import nonnegative_float, positive_float, positive_int
 from auv_bringup_scripts.introspect import CliError, CliNode, in_namespace, run_verb, \
@@ -52,8 +53,10 @@ DEFAULT_TRUNCATE = 128
 # ---------------------------------------------------------------------------------- pure core
 
 class RateStats:
-    """Arrival intervals of the last ``window`` messages and their statistics (``ros2 topic
-    hz``: rate = 1 / mean interval; min, max and population std dev of the intervals)."""
+    """
+    Arrival intervals of the last ``window`` messages and their statistics (``ros2 topic
+    hz``: rate = 1 / mean interval; min, max and population std dev of the intervals).
+    """
 
     def __init__(self, window=DEFAULT_WINDOW):
         self.intervals = deque(maxlen=window)

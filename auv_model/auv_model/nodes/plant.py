@@ -11,7 +11,8 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""``plant`` node: integrates the 6-DOF REMUS 100 model and publishes its state.
+"""
+``plant`` node: integrates the 6-DOF REMUS 100 model and publishes its state.
 
 Publishes (names and QoS from :mod:`auv_msgs_py`): ``odom`` (with the sensor-noise model and its
 covariance), ``odom/ground_truth``, ``actuators/state`` at ``publish_rate``, all in ``frame_id`` ->
@@ -57,26 +58,25 @@ import os
 import sys
 import time
 
-from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
-from diagnostic_msgs.msg import DiagnosticArray
-from nav_msgs.msg import Odometry
-from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import JointState
-
+from auv_model.parameters import check_plant_values, describe_disturbance, \
+    disturbance_change, disturbance_models, DISTURBANCE_PARAMETERS, PLANT_PARAMETERS as PARAMETERS
+from auv_model.params import Remus100Params
+from auv_model.plant import Plant
+from auv_model.plant_runtime import periods_due, PlantRuntime
+from auv_model.plant_trace import latency_summary_ms, trace_path, TraceWriter
+from auv_model.state import ActuatorCommand, VehicleState
 from auv_msgs_py import convert, qos, topics
 from auv_msgs_py.frames import JOINT_PROPELLER, JOINT_RUDDER, JOINT_STERN_PLANE, resolve_frames
 from auv_msgs_py.loops import JOINT_NODE
 from auv_msgs_py.nodes import shell
 from auv_msgs_py.validate import ValidationError
 
-from auv_model.parameters import check_plant_values, describe_disturbance, \
-    disturbance_change, disturbance_models, DISTURBANCE_PARAMETERS, PLANT_PARAMETERS as PARAMETERS
-from auv_model.params import Remus100Params
-from auv_model.plant import Plant
-from auv_model.plant_runtime import PlantRuntime, periods_due
-from auv_model.plant_trace import latency_summary_ms, trace_path, TraceWriter
-from auv_model.state import ActuatorCommand, VehicleState
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
 
 #: Which controller owns which joint (for messages that name the missing controller).
 JOINT_OWNER = JOINT_NODE
@@ -255,12 +255,14 @@ class PlantNode(Node):
         self.publish_state()
 
     def outrunning_controllers(self):
-        """Sim time: True while stepping on would leave a controller more than ``max_lead``
+        """
+        Sim time: True while stepping on would leave a controller more than ``max_lead``
         behind. A wall-clock stall of a controller would otherwise be ``real_time_factor`` times
         longer in simulated time and exceed its ``state_timeout`` (and this plant's
         ``cmd_timeout``): at 2x, a 0.25 s hiccup already made a loop fail safe. A controller
         silent for ``lockstep_timeout`` [s wall] is reported and no longer waited for until it
-        answers again."""
+        answers again.
+        """
         lead = self.cfg['max_lead']
         late = (self.rt.lagging(self.lockstep_joints, round(lead * 1e9)) - self.given_up
                 if lead > 0 else set())
@@ -352,9 +354,11 @@ class PlantNode(Node):
     TIMING_PARAMETERS = ('cmd_timeout', 'max_lead', 'lockstep_timeout')
 
     def on_set_parameters(self, params):
-        """Validate a change of the disturbance parameters and swap the models in (see the
+        """
+        Validate a change of the disturbance parameters and swap the models in (see the
         module docstring); apply a change of :attr:`TIMING_PARAMETERS` (reported on
-        /diagnostics, the values in effect). Other parameters are left to rclpy's own checks."""
+        /diagnostics, the values in effect). Other parameters are left to rclpy's own checks.
+        """
         changes = {p.name: p.value for p in params if p.name in DISTURBANCE_PARAMETERS}
         timing = {p.name: float(p.value) for p in params if p.name in self.TIMING_PARAMETERS}
         if changes:
