@@ -126,7 +126,8 @@ def test_default_bringup_dives_to_10_m_and_survives_a_killed_controller(procs):
     wait_for(procs, 'bringup', r'(?s)depth_controller died.*\[depth_controller\][^\n]*'
              r'start-up setpoint 10 \(parameter setpoint\)')
     assert procs.procs['probe'].wait(timeout=WATCH_S + 40) == 0, procs.log('probe')
-    back = wait_for(procs, 'bringup', r'(?s)depth_controller died.*\[depth_controller\][^\n]*'
+    # the first takeover after the kill (a later gap would log another)
+    back = wait_for(procs, 'bringup', r'(?s)depth_controller died.*?\[depth_controller\][^\n]*'
                     r'in control from the state stamped ([0-9.]+) s')
     with open(record) as f:
         _, outage = replay_outage(json.load(f), float(back.group(1)))
