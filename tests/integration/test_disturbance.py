@@ -34,7 +34,7 @@ mission:
   name: current_on
   steps:
     - set: {speed: 1.5, heading_deg: 0.0, depth: 5.0}
-    - hold: 8.0
+    - hold: 20.0
     - plant: {current_east: 0.3}
     - hold: 15.0
 '''
@@ -68,7 +68,10 @@ def test_a_mission_step_switches_a_cross_current_on_and_adrc_answers(procs, ros_
                              r'm/s, sensor noise off', plant_log)
         assert len(changes) == 1, plant_log[-3000:]
         t_change = float(changes[0])
-        assert 8.0 <= t_change <= 10.0, t_change
+        # 20 s of hold: lockstep runs several times faster than real time, and a probe whose DDS
+        # match came late (up to ~3 s here) missed the first seconds -- seen with an 8 s hold: no
+        # heading debug sample before the change
+        assert 20.0 <= t_change <= 22.0, t_change
         assert probe.wait_for(lambda: any(
             v.get('current_ned_mps') == '0,0.3,0' and v.get('disturbance_changes') == '1'
             and 'current NED (0, 0.3, 0) m/s' in v.get('disturbance', '')
