@@ -32,6 +32,11 @@ The three controller nodes and the headless simulator ``auv sim`` both drive a l
   cannot run before the ``/clock`` that reveals the gap) is found by :meth:`LoopRuntime.on_state`
   and recorded in :attr:`LoopRuntime.gap` / ``gaps`` for the node to log and report; the loop
   resumes from the applied value as after failsafe;
+* receipt times are judged only on a running clock: a node on sim time reads 0 until its first
+  ``/clock``, and its odometry subscription may match before its clock subscription does. A state
+  received then (``now`` None) is not timed; the age of the last state counts from the first
+  reading of the started clock (:meth:`LoopRuntime.check_timeout`), so the clock's start (a jump
+  from 0 to the simulation's time) is not taken for a gap and no failsafe is entered at start-up;
 * every reset takes the applied value *of the state it resets at*: the plant publishes
   ``actuators/state`` with the stamp of the odometry of the same step, just after it, and a node
   draining two backlogs after a stall may hold an older or a newer one. Once stamped applied values
@@ -112,6 +117,7 @@ class LoopRuntime:
         self.setpoint = None
         self.last_stamp_ns = None
         self.last_receipt = None
+        self.untimed = False  # a state was received before the clock started (see on_state)
         self.command = NEUTRAL
         self.failsafe = False
         self.needs_reset = True
@@ -202,10 +208,16 @@ class LoopRuntime:
         """
         Run the loop on a state stamped ``stamp_ns`` and received at ``now`` [s].
 
+        ``now`` None: the receipt time is unknown (the node's clock has not started); the state is
+        used, its receipt is timed from the first :meth:`check_timeout` on a started clock.
         Returns the actuator command (rad or rad/s). After a gap the watchdog had not reported
         (see :attr:`gap`) the loop is reset exactly as after failsafe.
         """
         self.gap = None
+        if now is None:
+            self.untimed = True
+        elif self.untimed:
+            self.untimed, self.last_receipt = False, now  # the clock started with this state
         waited = (now - self.last_receipt if now is not None and self.last_receipt is not None
                   else 0.0)
         skipped = ((stamp_ns - self.last_stamp_ns) * 1e-9 if self.last_stamp_ns is not None
@@ -260,8 +272,11 @@ class LoopRuntime:
         Enter failsafe if the last state is older than ``state_timeout`` at ``now`` [s].
 
         Returns True while in failsafe. Before any state has arrived the loop is also in failsafe
-        (there is nothing to control).
+        (there is nothing to control). A state received before the clock started (``on_state``
+        with ``now`` None) counts as received at the first ``now`` seen here.
         """
+        if self.untimed:
+            self.untimed, self.last_receipt = False, now
         if self.last_receipt is None or now - self.last_receipt > self.state_timeout:
             if not self.failsafe:
                 self.failsafe = True

@@ -34,7 +34,7 @@ mission:
   name: current_on
   steps:
     - set: {speed: 1.5, heading_deg: 0.0, depth: 5.0}
-    - hold: 20.0
+    - hold: 12.0
     - plant: {current_east: 0.3}
     - hold: 15.0
 '''
@@ -52,6 +52,12 @@ def test_a_mission_step_switches_a_cross_current_on_and_adrc_answers(procs, ros_
         procs.start('plant', [exe('plant'), '--ros-args', '-p', 'lockstep:=true',
                               '-p', 'use_sim_time:=true', '-p', 'publish_rate:=50.0',
                               '-p', 'initial_speed:=1.5', '-p', 'initial_depth:=5.0'])
+        # the mission starts only once this probe receives the heading debug and the truth: a
+        # probe whose DDS match came late (seen: ~3 s of wall time, many more of lockstep
+        # time) would miss the samples before the change
+        assert probe.wait_for(lambda: probe.received(topics.debug_topic('heading'))
+                              and probe.received(topics.ODOM_GROUND_TRUTH), 60), \
+            procs.log('plant')[-2000:]
         path = tmp_path / 'current_on.yaml'
         path.write_text(MISSION)
         code, text = run_cli([exe('mission_player'), str(path), '--exit-when-done',
@@ -68,10 +74,11 @@ def test_a_mission_step_switches_a_cross_current_on_and_adrc_answers(procs, ros_
                              r'm/s, sensor noise off', plant_log)
         assert len(changes) == 1, plant_log[-3000:]
         t_change = float(changes[0])
-        # 20 s of hold: lockstep runs several times faster than real time, and a probe whose DDS
-        # match came late (up to ~3 s here) missed the first seconds -- seen with an 8 s hold: no
-        # heading debug sample before the change
-        assert 20.0 <= t_change <= 22.0, t_change
+        # the step comes after the mission's 12 s hold of simulated time, counted from the
+        # player's own start (its first odom on the started sim clock)
+        [t_start] = [float(x) for x in re.findall(
+            r"mission 'current_on' started at ([0-9.]+) s \(node clock\)", text)]
+        assert 12.0 <= t_change - t_start <= 14.0, (t_start, t_change)
         assert probe.wait_for(lambda: any(
             v.get('current_ned_mps') == '0,0.3,0' and v.get('disturbance_changes') == '1'
             and 'current NED (0, 0.3, 0) m/s' in v.get('disturbance', '')
@@ -127,7 +134,7 @@ def test_a_mission_step_switches_a_cross_current_on_and_adrc_answers(procs, ros_
     t = np.array([s.t for s in truth])
     east = np.array([s.position[1] for s in truth])
     psi = np.array([s.euler[2] for s in truth])
-    before = (t > 3.0) & (t < t_change)
+    before = (t > t_start + 3.0) & (t < t_change)
     after = t > t_change + 10.0
     assert before.sum() > 50 and after.sum() > 50, (t.min(), t.max())
     # no drift before; then the water carries the vehicle east while the heading is held

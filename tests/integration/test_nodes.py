@@ -164,3 +164,42 @@ def test_two_namespaced_vehicles_do_not_cross_talk(procs, probe):
     rudders2 = [m.position[0] for _, m in probe.received(f'/auv2/{topics.ACTUATORS_CMD}')
                 if m.name[0] == 'rudder']
     assert np.mean(rudders1[:50]) < 0 < np.mean(rudders2[:50])  # + rudder turns to port
+
+
+def test_odom_before_the_first_clock_is_no_state_gap_nor_failsafe(procs, probe):
+    """A sim-time controller whose odometry matched before its /clock (seen in CI under load).
+
+    Its clock reads 0 until the first /clock, then jumps to the simulation's time; that jump is
+    the clock starting, not a state that stopped coming: no gap, no FAILSAFE, no ERROR.
+    """
+    from rosgraph_msgs.msg import Clock
+    probe.subscribe(topics.ACTUATORS_CMD, JointState)
+    probe.subscribe(topics.DIAGNOSTICS, DiagnosticArray)
+    procs.start('heading_controller', [exe('heading_controller'), '--ros-args',
+                                       '-p', 'use_sim_time:=true'])
+    stamp = [3_000_000_000]  # the simulation is 3 s in when this controller starts
+
+    def send(clock):
+        stamp[0] += 10_000_000
+        if clock:
+            probe.publish(topics.CLOCK, Clock, convert.build_clock(stamp[0]))
+        probe.publish(topics.ODOM, Odometry, convert.build_odometry(
+            [0, 0, 2.0], [1, 0, 0, 0], [1.5, 0, 0, 0, 0, 0], stamp[0]))
+        time.sleep(0.01)
+
+    def commands():
+        return [m for _, m in probe.received(topics.ACTUATORS_CMD) if m.name[0] == 'rudder']
+    deadline = time.monotonic() + 30
+    while len(commands()) < 20 and time.monotonic() < deadline:
+        send(clock=False)  # odom only: the controller runs on states, its clock still at 0
+    assert len(commands()) >= 20, procs.log('heading_controller')
+    for _ in range(200):   # 2 s with /clock: the watchdog runs, every state is received
+        send(clock=True)
+    assert probe.wait_for(lambda: commands()[-1].header.stamp.sec == stamp[0] // 10**9, 5)
+    log = procs.log('heading_controller')
+    assert 'state gap' not in log and 'FAILSAFE' not in log, log
+    reports = [st for _, arr in probe.received(topics.DIAGNOSTICS) for st in arr.status
+               if st.name == '/heading_controller']
+    assert reports and all(st.level == convert.DIAG_OK for st in reports), [
+        (st.level, st.message) for st in reports]
+    assert {kv.key: kv.value for kv in reports[-1].values}['state_gaps'] == '0'

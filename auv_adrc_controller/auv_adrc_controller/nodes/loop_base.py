@@ -150,7 +150,9 @@ class LoopNode(Node):
                                + describe(loop))
 
     def now_s(self):
-        return self.get_clock().now().nanoseconds * 1e-9
+        """Node-clock time [s], or None before the clock has started (sim time before /clock)."""
+        ns = self.get_clock().now().nanoseconds
+        return ns * 1e-9 if ns else None
 
     # -- callbacks --------------------------------------------------------------------------
     def on_odom(self, msg):
@@ -253,8 +255,11 @@ class LoopNode(Node):
     def watchdog(self):
         # A stamped actuators/state source on the graph: resets wait for the value of their step
         self.rt.expect_applied = self.count_publishers(self.act_topic) > 0
+        now = self.now_s()
+        if now is None:
+            return  # no /clock yet: nothing can be judged old (a sim-time timer rarely runs then)
         was = self.rt.failsafe
-        if self.rt.check_timeout(self.now_s()) and not was and self.last_state is not None:
+        if self.rt.check_timeout(now) and not was and self.last_state is not None:
             self.get_logger().error(
                 f'no odom for more than {self.rt.state_timeout:g} s: FAILSAFE, commanding neutral '
                 f'{self.joint}')

@@ -151,8 +151,13 @@ class MissionPlayer(Node):
             return
         for kind in topics.SETPOINT_TOPICS:
             self.measured[kind] = measured_value(kind, state)
-        if self.t0 is None:
+        if self.t0 is None and self.get_clock().now().nanoseconds:
+            # the first odom on a started clock: with sim time, odom can match before /clock,
+            # and a clock read as 0 then would run the mission ahead by the simulation's time
             self.t0 = self.get_clock().now()
+            self.get_logger().info(f'mission {self.runner.mission.name!r} started at '
+                                   f'{self.t0.nanoseconds * 1e-9:.3f} s (node clock) by the first '
+                                   'odom; step times are counted from it')
 
     def _tick(self):
         if self.t0 is None or self.finished is not None:

@@ -78,6 +78,27 @@ def test_failsafe_before_any_state_and_after_state_timeout():
     assert rt.check_timeout(0.51) and rt.failsafe and rt.command == NEUTRAL
 
 
+@pytest.mark.parametrize('first_reading', ['watchdog', 'state'])
+def test_states_before_the_clock_started_are_no_gap_and_no_failsafe(first_reading):
+    # Seen in CI: a sim-time heading controller's odom matched before its /clock, so its clock
+    # read 0, then jumped to the simulation's 3.13 s -- a false 3.13 s state gap and a reset.
+    rt, loop = runtime()
+    rt.set_setpoint(0.3)
+    for k in range(5):  # received while the node clock reads nothing yet
+        rt.on_state(k * 10 * MS, state(), None)
+    if first_reading == 'watchdog':
+        assert not rt.check_timeout(3.13) and not rt.failsafe  # the clock's start is no timeout
+        rt.on_state(50 * MS, state(), 3.135)
+    else:
+        rt.on_state(50 * MS, state(), 3.13)
+        assert not rt.check_timeout(3.135)
+    assert rt.gap is None and rt.gaps == 0 and not rt.failsafe
+    assert len(loop.resets) == 1 and len(loop.updates) == 6  # one start, every state used
+    # from then on the clock is judged as usual
+    assert not rt.check_timeout(3.6)
+    assert rt.check_timeout(3.7) and rt.failsafe
+
+
 def test_failsafe_exit_resets_with_nominal_dt_from_the_applied_value():
     rt, loop = runtime()
     rt.set_setpoint(5.0)
