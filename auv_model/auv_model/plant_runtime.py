@@ -34,7 +34,7 @@ import math
 from auv_model.state import ActuatorCommand
 from auv_msgs_py.frames import ALL_JOINTS, JOINT_PROPELLER, JOINT_RUDDER, JOINT_STERN_PLANE
 
-__all__ = ['PlantRuntime', 'CommandReport', 'periods_due']
+__all__ = ['PlantRuntime', 'CommandReport', 'RealTimePace', 'periods_due']
 
 
 @dataclass
@@ -144,6 +144,38 @@ class PlantRuntime:
             self.plant.step(cmd)
         self.k += 1
         return cmd
+
+
+class RealTimePace:
+    """
+    How many publish periods a real-time plant integrates at each timer tick.
+
+    In real time the stamps are the wall clock, so the model must keep its pace: ``k`` periods
+    done at ``now`` [s, monotonic] since the base owe :func:`periods_due` periods. A stall longer
+    than ``max_catch_up_s`` is not integrated at once: the rest is skipped (the base moves on by
+    it) and counted. ``caught_up`` counts the periods integrated beyond one per tick and
+    ``skipped_s`` the model time skipped [s], for the node's ``/diagnostics``.
+    """
+
+    def __init__(self, period_s, now, k, max_catch_up_s=1.0):
+        if not (math.isfinite(period_s) and period_s > 0):
+            raise ValueError(f'period must be a positive number of seconds, got {period_s}')
+        self.period_s = float(period_s)
+        self.max_catch_up_s = float(max_catch_up_s)
+        self.limit = max(1, round(self.max_catch_up_s / self.period_s))
+        self.base = (float(now), int(k))
+        self.caught_up = 0
+        self.skipped_s = 0.0
+
+    def due(self, now, k):
+        """``(periods to integrate now, model time skipped by this tick [s])`` at ``now``."""
+        base_now, base_k = self.base
+        n, skipped = periods_due(now - base_now, k - base_k, self.period_s, self.limit)
+        if skipped:
+            self.base = (base_now + skipped * self.period_s, base_k)
+            self.skipped_s += skipped * self.period_s
+        self.caught_up += n - 1
+        return n, skipped * self.period_s
 
 
 def periods_due(elapsed_s, done, period_s, limit):

@@ -24,7 +24,10 @@ What this file adds:
 * **SIGSTOP** of the depth controller for 2 s, then SIGCONT: the plant neutralises exactly its joint
   (``stale_joints`` = ``stern_plane``, the fin reaches 0), the other loops are unaffected, the
   controller resumes without a fin step the actuator could not follow, and the vehicle stays in a
-  +-2 m band around the depth setpoint.
+  +-2 m band around the depth setpoint;
+* a **stall of the real-time plant** itself (SIGSTOP 0.5 s, then 1.5 s): its model time keeps
+  pace with the wall clock of its stamps (the missed periods are integrated, at most 1 s of them;
+  the rest is skipped and reported).
 """
 import math
 import re
@@ -399,3 +402,49 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
           f'first command {first:.1f} rad/s')
     assert abs(first - applied[stamp]) < 0.05 * applied[stamp], (first, applied[stamp])
     assert min(v for _, v in cmds[i:i + 100]) > 0.5 * applied[stamp]
+
+
+@pytest.mark.parametrize('stall_s, skipped_s', [(0.5, 0.0), (1.5, 0.5)])
+def test_a_stalled_real_time_plant_keeps_its_model_time_on_its_stamps(procs, ros_domain,
+                                                                      stall_s, skipped_s):
+    """Before d76c1a8 a stall lost the model time it lasted while the stamps (wall clock) did not:
+    every controller then integrated a 0.37 s dt over a state that had not moved."""
+    probe = start_probe(ros_domain, {}, udp_only=True)
+    try:
+        procs.start('plant', [os.path.join(os.path.dirname(AUV), 'plant'), '--ros-args',
+                              '-p', 'initial_speed:=1.5'], env=procs.env(**UDP_ONLY))
+
+        def offsets(since_ns=0, until_ns=None):
+            """(stamp - model time) [s] of the plant's 1 Hz reports, and their counters."""
+            out = []
+            for _, arr in probe.received(topics.DIAGNOSTICS):
+                st = arr.status[0]
+                stamp = convert.stamp_to_ns(arr.header.stamp)
+                if st.name == '/plant' and since_ns < stamp and (until_ns is None
+                                                                 or stamp < until_ns):
+                    v = {kv.key: kv.value for kv in st.values}
+                    out.append((stamp * 1e-9 - float(v['t_sim_s']),
+                                int(v['caught_up_periods']), float(v['skipped_s'])))
+            return out
+        assert probe.wait_for(lambda: len(offsets()) >= 3, 60), procs.log('plant')
+        w_stop = time.time_ns()
+        before = offsets(until_ns=w_stop)
+        os.kill(procs.procs['plant'].pid, signal.SIGSTOP)
+        time.sleep(stall_s)
+        w_cont = time.time_ns()
+        os.kill(procs.procs['plant'].pid, signal.SIGCONT)
+        # reports a second after the resume: the late tick has caught up by then
+        assert probe.wait_for(lambda: len(offsets(w_cont + 1_000_000_000)) >= 3, 30)
+        after = offsets(w_cont + 1_000_000_000)
+    finally:
+        probe.close()
+    # a report reads the model time between two ticks: within a period or two of its stamp
+    lead = np.median([o for o, _, _ in before])
+    late = np.median([o for o, _, _ in after])
+    # the model owes nothing after the stall but what was skipped beyond the 1 s bound
+    assert late - lead == pytest.approx(skipped_s, abs=0.03), (before, after)
+    caught_up, skipped = after[-1][1], after[-1][2]
+    assert caught_up >= (min(stall_s, 1.0) - 0.1) / 0.01, after[-1]
+    assert skipped == pytest.approx(skipped_s, abs=0.03), after[-1]
+    if skipped_s:
+        assert 's of model time skipped (at most 1 s is caught up)' in procs.log('plant')

@@ -62,7 +62,7 @@ from auv_model.parameters import check_plant_values, describe_disturbance, \
     disturbance_change, disturbance_models, DISTURBANCE_PARAMETERS, PLANT_PARAMETERS as PARAMETERS
 from auv_model.params import Remus100Params
 from auv_model.plant import Plant
-from auv_model.plant_runtime import periods_due, PlantRuntime
+from auv_model.plant_runtime import PlantRuntime, RealTimePace
 from auv_model.plant_trace import latency_summary_ms, trace_path, TraceWriter
 from auv_model.state import ActuatorCommand, VehicleState
 from auv_msgs_py import convert, qos, topics
@@ -167,10 +167,9 @@ class PlantNode(Node):
             self.create_timer(0.05, self.check_lockstep, clock=self.steady)
         else:
             self.publish_state()
-            self.rt_base = (time.monotonic(), self.rt.k)  # real time: model time vs wall time
-            self.caught_up = 0       # periods integrated by late ticks
-            self.skipped_s = 0.0     # model time not integrated after a stall [s]
             period = self.rt.period_ns * 1e-9
+            # real time: model time keeps pace with the wall clock of the stamps
+            self.pace = RealTimePace(period, time.monotonic(), self.rt.k, self.MAX_CATCH_UP_S)
             if self.sim_time:
                 period /= p['real_time_factor']
             self.create_timer(period, self.tick, clock=self.steady)
@@ -238,18 +237,12 @@ class PlantNode(Node):
         else:
             # Real time: the stamps are the wall clock, so the model must keep its pace; a late
             # tick integrates the periods it missed with the commands held, as the sea would.
-            base_mono, base_k = self.rt_base
-            period = self.rt.period_ns * 1e-9
-            n, skipped = periods_due(time.monotonic() - base_mono, self.rt.k - base_k, period,
-                                     round(self.MAX_CATCH_UP_S / period))
-            if skipped:
-                self.rt_base = (base_mono + skipped * period, base_k)
-                self.skipped_s += skipped * period
+            n, skipped_s = self.pace.due(time.monotonic(), self.rt.k)
+            if skipped_s:
                 self.get_logger().warning(
-                    f'real time: the process was stalled; {skipped * period:.2f} s of model time '
+                    f'real time: the process was stalled; {skipped_s:.2f} s of model time '
                     f'skipped (at most {self.MAX_CATCH_UP_S:g} s is caught up)',
                     throttle_duration_sec=5.0)
-            self.caught_up += n - 1
             for _ in range(n):
                 self.rt.advance(self.now_s())
         self.publish_state()
@@ -406,7 +399,8 @@ class PlantNode(Node):
             'noise': 'on' if self.rt.plant.noise is not None else 'off',
             'disturbance_changes': self.disturbance_changes,
             **({} if self.sim_time or self.lockstep else
-               {'caught_up_periods': self.caught_up, 'skipped_s': f'{self.skipped_s:.3f}'}),
+               {'caught_up_periods': self.pace.caught_up,
+                'skipped_s': f'{self.pace.skipped_s:.3f}'}),
             **{f'{n}_s': f'{self.cfg[n]:g}' for n in self.TIMING_PARAMETERS},  # in effect
         }
         if lat['samples']:

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, strategies as st
 
 from auv_model.plant import Plant
-from auv_model.plant_runtime import PlantRuntime, periods_due
+from auv_model.plant_runtime import PlantRuntime, periods_due, RealTimePace
 
 MS = 1_000_000  # ns
 JOINTS = ('stern_plane', 'rudder', 'propeller')
@@ -122,3 +122,23 @@ def test_model_time_keeps_pace_with_the_wall_clock(ticks):
         assert skipped == 0 and n >= 1
         done += n
         assert done * 0.01 >= wall - 0.005 - 1e-12
+
+
+def test_real_time_pace_counts_caught_up_periods_and_skips_beyond_the_bound():
+    pace = RealTimePace(0.01, now=100.0, k=7, max_catch_up_s=1.0)
+    k = 7
+    for now in (100.01, 100.02, 100.37):  # two on time, then a 0.35 s late tick
+        n, skipped = pace.due(now, k)
+        k += n
+    assert k - 7 == 37 and pace.caught_up == 34 and pace.skipped_s == 0.0
+    n, skipped = pace.due(103.87, k)  # a 3.5 s stall: 1 s integrated, 2.5 s skipped
+    assert n == 100 and skipped == pytest.approx(2.5) and pace.skipped_s == pytest.approx(2.5)
+    k += n
+    # the base moved on by the skipped time: the next on-time tick owes one period, not 250
+    assert pace.due(103.88, k) == (1, 0.0)
+
+
+@pytest.mark.parametrize('period', [0.0, -0.01, math.nan])
+def test_real_time_pace_needs_a_positive_period(period):
+    with pytest.raises(ValueError, match='period'):
+        RealTimePace(period, 0.0, 0)
