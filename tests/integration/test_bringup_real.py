@@ -76,7 +76,6 @@ def replay_outage(rec, back_s):
     from auv_adrc_controller.engine import run_outage
     from auv_adrc_controller.runtime import build_loop
     from auv_model.state import VehicleState
-    from auv_msgs_py.frames import quaternion_to_euler
     odom = sorted(rec['odom'])
     stamps = np.array([o[0] for o in odom])
     back_ns = stamps[np.argmin(np.abs(stamps * 1e-9 - back_s))]   # the log has ms
@@ -85,10 +84,9 @@ def replay_outage(rec, back_s):
     k0 = int(np.searchsorted(stamps, t0, side='right')) - 1   # the state the last command answered
     _, pos, quat, nu = odom[k0]
     applied = [v for t, v in sorted(rec['state'], key=lambda e: e[0]) if t <= stamps[k0]][-1]
-    heading = float(quaternion_to_euler(np.array(quat))[2])
     loops = {kind: build_loop(kind, {}) for kind in ('speed', 'depth', 'heading')}
     tr = run_outage(loops, VehicleState(pos, quat, nu), (applied['stern_plane'], applied['rudder'],
-                    applied['propeller']), {'speed': 1.5, 'depth': 10.0, 'heading': heading},
+                    applied['propeller']), {'speed': 1.5, 'depth': 10.0, 'heading': 0.0},
                     'depth', last, (back_ns - stamps[k0]) * 1e-9, (stamps[-1] - back_ns) * 1e-9)
     t_rec = (stamps[k0:] - stamps[k0]) * 1e-9
     observed = np.array([o[1][2] for o in odom[k0:]])
@@ -105,8 +103,11 @@ def replay_outage(rec, back_s):
 def test_default_bringup_dives_to_10_m_and_survives_a_killed_controller(procs):
     procs.start('bringup', [AUV, 'bringup'])
     wait_for(procs, 'bringup', r'all 4 processes ready', timeout=40)
-    code, log = setpoint(procs, 'speed', 'speed', '1.5')
-    assert code == 0, log
+    # every setpoint the replay below uses is one the user gave (a heading loop without one
+    # holds the heading it first saw, which nothing reports)
+    for kind, value in (('speed', '1.5'), ('heading', '0')):
+        code, log = setpoint(procs, kind, kind, value)
+        assert code == 0, log
     code, log = setpoint(procs, 'dive', 'depth', '10', '--wait', '--tol', '0.5',
                          '--timeout', str(DIVE_TIMEOUT))
     assert code == 0, log + procs.log('bringup')[-3000:]
