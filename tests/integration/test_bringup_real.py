@@ -104,7 +104,7 @@ def test_default_bringup_dives_to_10_m_and_survives_a_killed_controller(procs):
     procs.start('bringup', [AUV, 'bringup'])
     wait_for(procs, 'bringup', r'all 4 processes ready', timeout=40)
     # every setpoint the replay below uses is one the user gave (a heading loop without one
-    # holds the heading it first saw, which nothing reports)
+    # holds the heading it first saw, reported only on /diagnostics)
     for kind, value in (('speed', '1.5'), ('heading', '0')):
         code, log = setpoint(procs, kind, kind, value)
         assert code == 0, log
