@@ -54,12 +54,12 @@ import sys
 
 from auv_msgs_py import loops as loops_registry
 from auv_msgs_py.frames import FRAME_PARAMETERS
-from auv_msgs_py.param_table import flatten
+from auv_msgs_py.param_table import AUTO, auto_or_number, flatten
 from auv_msgs_py.validate import SETPOINT_LIMITS as _SETPOINT_LIMITS
 
 __all__ = ['LoopRuntime', 'StateGap', 'NEUTRAL', 'LOOP_JOINT', 'loop_parameters',
-           'COMMON_PARAMETERS', 'build_loop', 'family_of', 'tuned_overrides', 'load_tuned',
-           'default_tuned_path']
+           'COMMON_PARAMETERS', 'build_loop', 'in_effect', 'format_value', 'SOURCES',
+           'family_of', 'tuned_overrides', 'load_tuned', 'default_tuned_path']
 
 #: Neutral actuator command of every loop: fins centred, propeller stopped.
 NEUTRAL = 0.0
@@ -307,7 +307,7 @@ _VARIANTS = {
     'law': ('linear', 'ADRC state-error feedback: linear | nlsef'),
 }
 #: Design keys that describe the model rather than a tunable; not exposed as parameters.
-_MODEL_ONLY = {'a', 'u_trim'}
+MODEL_ONLY = ('a', 'u_trim')
 _UNITS = {'omega': 'rad/s', 'b0': 'model units (see loops.default_design)', 'td_r': 'unit/s^2',
           'td_h0': 's', 'u_min': 'actuator unit', 'u_max': 'actuator unit',
           'rate_limit': 'actuator unit/s', 'theta_max': 'rad'}
@@ -336,14 +336,25 @@ COMMON_PARAMETERS = [
 ]
 
 
+def _auto_description(key, derived):
+    """The descriptor text of design parameter ``key`` (``derived``: its value at u0 = 1.5)."""
+    none = '; derived: none (no limit)' if derived is None else ''
+    return (f"{key} [{_unit(key)}]: {AUTO} = the family's tuned value (config/tuned_gains.yaml, "
+            'at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at '
+            f'u0{none}; or a number, used as given (0 included); in effect: /diagnostics '
+            f'in_effect.{key}')
+
+
 def loop_parameters(kind, u0=1.5):
     """
     ROS parameter specs ``(name, default, description, low, high, read_only)`` of a loop.
 
-    Every numeric key of :func:`auv_adrc_controller.loops.default_design` becomes a float
-    parameter whose default ``0.0`` means *derived from the decoupled model at u0* (an explicit
-    value overrides it); nested keys are flattened with dots (``pid.kpz``), which a ROS YAML
-    parameter file writes as nested mappings.
+    Every numeric key of :func:`auv_adrc_controller.loops.default_design` becomes an
+    *auto-or-number* parameter (:mod:`auv_msgs_py.param_table`: default ``auto``, declared with
+    rclpy's dynamic typing, so ``-p omega_c:=auto``, ``-p omega_c:=0.3``, a parameter file and
+    ``auv param set/load`` take either): ``auto`` resolves as :func:`build_loop` says, a number
+    is used as given (0 included). Nested keys are flattened with dots (``pid.kpz``), which a ROS
+    YAML parameter file writes as nested mappings.
     """
     from auv_adrc_controller.loops import default_design
     specs = [(name, default, desc, None, None, False)
@@ -353,13 +364,12 @@ def loop_parameters(kind, u0=1.5):
     specs.append(('vehicle_params_file', '', 'Remus100Params YAML for the nominal model the '
                   'design uses (empty: published REMUS 100 values)', None, None, True))
     for key, value in flatten(default_design(kind, u0)).items():
-        if key in _MODEL_ONLY:
+        if key in MODEL_ONLY:
             continue
         if isinstance(value, str):
             specs.append((key, value, f'{key} (design choice)', None, None, False))
         elif value is None or isinstance(value, (int, float)):
-            specs.append((key, 0.0, f'{key} [{_unit(key)}]; 0 = derived from the decoupled model '
-                          f'at u0 (default design value at u0=1.5: {value})', None, None, False))
+            specs.append((key, AUTO, _auto_description(key, value), None, None, False))
     return specs
 
 
@@ -418,41 +428,63 @@ def tuned_overrides(family, kind, path=None):
             for k, v in entry.items()}
 
 
+#: Where a design value in effect came from (:func:`in_effect`): an explicit number, the tuned
+#: default of the loop's family, or the model-derived value at u0.
+SOURCES = ('set', 'tuned', 'derived')
+
+
 def build_loop(kind, values, tuned=True):
     """
     Build a loop from flat parameter ``values`` (as declared by :func:`loop_parameters`).
 
-    A numeric design value left at ``0.0`` takes, in order, the committed tuned default of the
-    loop's family (``config/tuned_gains.yaml``, when ``tuned`` and the family was tuned at this
-    ``u0``) or the value derived from the decoupled model at ``u0``. Raises ``ValueError`` with a
-    reason naming the parameter for anything invalid: a non-finite number, an unknown variant,
-    gains the blocks refuse.
+    A design value missing or ``auto`` takes, in order, the committed tuned default of the loop's
+    family (``config/tuned_gains.yaml``, when ``tuned`` and the family was tuned at this ``u0``,
+    i.e. 1.5 m/s) or the value derived from the decoupled model at ``u0``; a number (int or
+    float) is used as given, 0 included. The loop's ``sources`` maps every such parameter to
+    where its value came from (:data:`SOURCES`; :func:`in_effect`). Raises ``ValueError`` with a
+    reason naming the parameter for anything invalid: a design value that is neither ``auto`` nor
+    a finite number (:func:`auv_msgs_py.param_table.auto_or_number`), a non-finite ``u0``, an
+    unknown variant, gains the blocks refuse.
     """
     from auv_adrc_controller.loops import default_design, make_loop
     from auv_model.params import Remus100Params
     vals = dict(values)
-    for name, v in vals.items():
-        if isinstance(v, float) and not math.isfinite(v):
-            raise ValueError(f'{name}: {v} is not finite')
     variants = {k: vals.pop(k, d) for k, (d, _) in _VARIANTS.items()}
-    u0 = float(vals.pop('u0', 1.5))
-    family = family_of(variants)
-    if tuned and family is not None and u0 == 1.5:  # the tuning ran at the default u0
-        for key, v in tuned_overrides(family, kind).items():
-            if key not in _VARIANTS and (vals.get(key, 0.0) == 0.0):
-                vals[key] = v
+    u0 = vals.pop('u0', 1.5)
+    if isinstance(u0, float) and not math.isfinite(u0):
+        raise ValueError(f'u0: {u0} is not finite')
+    u0 = float(u0)
     if not 0.3 <= u0 <= 2.5:
         raise ValueError(f'u0: {u0} is outside the allowed range [0.3, 2.5] m/s')
     path = vals.pop('vehicle_params_file', '')
     params = Remus100Params.from_yaml(path) if path else None
     design = default_design(kind, u0, params)
-    overrides = {}
+    flat = flatten(design)
+    chosen, sources = {}, {}
     for key, v in vals.items():
-        top, _, sub = key.partition('.')
-        if top not in design:
+        if key not in flat:
             raise ValueError(f'{key}: not a parameter of the {kind} loop')
-        if isinstance(v, float) and v == 0.0:
-            continue  # derived
+        if isinstance(flat[key], str):  # a design choice (structure)
+            chosen[key] = v
+            continue
+        v, problem = auto_or_number(v, _unit(key))
+        if problem:
+            raise ValueError(f'{key}: {problem}')
+        if v != AUTO:
+            chosen[key] = v
+            if key not in MODEL_ONLY:
+                sources[key] = 'set'
+    family = family_of(variants)
+    if tuned and family is not None and u0 == 1.5:  # the tuning ran at the default u0
+        for key, v in tuned_overrides(family, kind).items():
+            if key not in _VARIANTS and key not in chosen:
+                chosen[key], sources[key] = v, 'tuned'
+    for key, v in flat.items():
+        if key not in MODEL_ONLY and not isinstance(v, str):
+            sources.setdefault(key, 'derived')
+    overrides = {}
+    for key, v in chosen.items():
+        top, _, sub = key.partition('.')
         if sub:
             overrides.setdefault(top, dict(design[top]))[sub] = v
         else:
@@ -461,5 +493,21 @@ def build_loop(kind, values, tuned=True):
         loop = make_loop(kind, u0=u0, params=params, **variants, **overrides)
     except (TypeError, KeyError) as err:
         raise ValueError(f'{kind} loop: {err}') from None
+    loop.sources = {k: sources[k] for k in flat if k in sources}  # in the design's order
     loop.warm()   # compiled step functions ready before the first state
     return loop
+
+
+def in_effect(loop):
+    """
+    ``{name: (value, source)}`` of a loop built by :func:`build_loop`: every auto-or-number
+    design parameter, the value the loop uses (None: no limit) and where it came from
+    (:data:`SOURCES`). Empty for a loop built otherwise.
+    """
+    flat = flatten(getattr(loop, 'design', {}))
+    return {k: (flat[k], src) for k, src in getattr(loop, 'sources', {}).items()}
+
+
+def format_value(value):
+    """A design value as the log and ``/diagnostics`` show it: 6 significant digits, or none."""
+    return 'none' if value is None else f'{value:.6g}'

@@ -1,4 +1,4 @@
-# depth_controller node (auv_adrc_controller): the depth loop. 0.0 for a design value = derived from the decoupled model at u0.
+# depth_controller node (auv_adrc_controller): the depth loop. A design value (gain, bandwidth, TD parameter, limit) is auto or a number; the value in effect is on /diagnostics (in_effect.<name>: value (set|tuned|derived)).
 # ROS 2 parameter file (use with --ros-args --params-file FILE); every parameter the node
 # declares is listed with its default. Units in brackets; see the node's descriptors.
 /**:
@@ -29,41 +29,41 @@
     vehicle_params_file: ''
     # structure (design choice)
     structure: cascade
-    # b0_pitch [model units (see loops.default_design)]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: -1.598007741392163)
-    b0_pitch: 0.0
-    # b0_depth [model units (see loops.default_design)]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: -1.5)
-    b0_depth: 0.0
-    # b0_depth3 [model units (see loops.default_design)]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 2.3970116120882445)
-    b0_depth3: 0.0
-    # omega_c [rad/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.2563240222573616)
-    omega_c: 0.0
-    # omega_o [rad/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 1.281620111286808)
-    omega_o: 0.0
-    # omega_c_pitch [rad/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 1.281620111286808)
-    omega_c_pitch: 0.0
-    # omega_o_pitch [rad/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 6.408100556434039)
-    omega_o_pitch: 0.0
-    # td_r [unit/s^2]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.04)
-    td_r: 0.0
-    # td_omega [rad/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.2563240222573616)
-    td_omega: 0.0
-    # td_h0 [s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 3.90131206272954)
-    td_h0: 0.0
-    # theta_max [rad]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.17453292519943295)
-    theta_max: 0.0
-    # u_max [actuator unit]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.23736477827122882)
-    u_max: 0.0
-    # rate_limit [actuator unit/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.5)
-    rate_limit: 0.0
-    # pid.kpz [SI]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.4000000000000001)
-    pid.kpz: 0.0
-    # pid.tz [SI]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 50.0)
-    pid.tz: 0.0
-    # pid.kp_theta [SI]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 5.0)
-    pid.kp_theta: 0.0
-    # pid.kd_theta [SI]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 2.0)
-    pid.kd_theta: 0.0
-    # pid.ki_theta [SI]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.3)
-    pid.ki_theta: 0.0
-    # pid.w_dz [SI]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.2563240222573616)
-    pid.w_dz: 0.0
+    # b0_pitch [model units (see loops.default_design)]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.b0_pitch
+    b0_pitch: auto
+    # b0_depth [model units (see loops.default_design)]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.b0_depth
+    b0_depth: auto
+    # b0_depth3 [model units (see loops.default_design)]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.b0_depth3
+    b0_depth3: auto
+    # omega_c [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_c
+    omega_c: auto
+    # omega_o [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_o
+    omega_o: auto
+    # omega_c_pitch [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_c_pitch
+    omega_c_pitch: auto
+    # omega_o_pitch [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_o_pitch
+    omega_o_pitch: auto
+    # td_r [unit/s^2]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_r
+    td_r: auto
+    # td_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_omega
+    td_omega: auto
+    # td_h0 [s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_h0
+    td_h0: auto
+    # theta_max [rad]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.theta_max
+    theta_max: auto
+    # u_max [actuator unit]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.u_max
+    u_max: auto
+    # rate_limit [actuator unit/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.rate_limit
+    rate_limit: auto
+    # pid.kpz [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid.kpz
+    pid.kpz: auto
+    # pid.tz [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid.tz
+    pid.tz: auto
+    # pid.kp_theta [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid.kp_theta
+    pid.kp_theta: auto
+    # pid.kd_theta [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid.kd_theta
+    pid.kd_theta: auto
+    # pid.ki_theta [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid.ki_theta
+    pid.ki_theta: auto
+    # pid.w_dz [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid.w_dz
+    pid.w_dz: auto

@@ -1,4 +1,4 @@
-# heading_controller node (auv_adrc_controller): the heading loop. 0.0 for a design value = derived from the decoupled model at u0.
+# heading_controller node (auv_adrc_controller): the heading loop. A design value (gain, bandwidth, TD parameter, limit) is auto or a number; the value in effect is on /diagnostics (in_effect.<name>: value (set|tuned|derived)).
 # ROS 2 parameter file (use with --ros-args --params-file FILE); every parameter the node
 # declares is listed with its default. Units in brackets; see the node's descriptors.
 /**:
@@ -27,25 +27,25 @@
     u0: 1.5
     # Remus100Params YAML for the nominal model the design uses (empty: published REMUS 100 values)
     vehicle_params_file: ''
-    # b0 [model units (see loops.default_design)]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: -1.5943422726631828)
-    b0: 0.0
-    # omega_c [rad/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 1.0)
-    omega_c: 0.0
-    # omega_o [rad/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 5.0)
-    omega_o: 0.0
-    # td_r [unit/s^2]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.1)
-    td_r: 0.0
-    # td_omega [rad/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 1.0)
-    td_omega: 0.0
-    # td_h0 [s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 1.0)
-    td_h0: 0.0
-    # u_max [actuator unit]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.23736477827122882)
-    u_max: 0.0
-    # rate_limit [actuator unit/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.5)
-    rate_limit: 0.0
-    # pid_m [SI]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.6272178923849294)
-    pid_m: 0.0
-    # pid_d [SI]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: -0.5154220670624018)
-    pid_d: 0.0
-    # pid_omega [rad/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 1.0)
-    pid_omega: 0.0
+    # b0 [model units (see loops.default_design)]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.b0
+    b0: auto
+    # omega_c [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_c
+    omega_c: auto
+    # omega_o [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_o
+    omega_o: auto
+    # td_r [unit/s^2]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_r
+    td_r: auto
+    # td_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_omega
+    td_omega: auto
+    # td_h0 [s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_h0
+    td_h0: auto
+    # u_max [actuator unit]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.u_max
+    u_max: auto
+    # rate_limit [actuator unit/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.rate_limit
+    rate_limit: auto
+    # pid_m [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid_m
+    pid_m: auto
+    # pid_d [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid_d
+    pid_d: auto
+    # pid_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid_omega
+    pid_omega: auto

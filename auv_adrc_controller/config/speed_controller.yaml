@@ -1,4 +1,4 @@
-# speed_controller node (auv_adrc_controller): the speed loop. 0.0 for a design value = derived from the decoupled model at u0.
+# speed_controller node (auv_adrc_controller): the speed loop. A design value (gain, bandwidth, TD parameter, limit) is auto or a number; the value in effect is on /diagnostics (in_effect.<name>: value (set|tuned|derived)).
 # ROS 2 parameter file (use with --ros-args --params-file FILE); every parameter the node
 # declares is listed with its default. Units in brackets; see the node's descriptors.
 /**:
@@ -27,23 +27,23 @@
     u0: 1.5
     # Remus100Params YAML for the nominal model the design uses (empty: published REMUS 100 values)
     vehicle_params_file: ''
-    # b0 [model units (see loops.default_design)]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.001522628085000637)
-    b0: 0.0
-    # omega_c [rad/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.3098900012595442)
-    omega_c: 0.0
-    # omega_o [rad/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 1.549450006297721)
-    omega_o: 0.0
-    # td_r [unit/s^2]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.05)
-    td_r: 0.0
-    # td_omega [rad/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.3098900012595442)
-    td_omega: 0.0
-    # td_h0 [s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 3.2269514858030655)
-    td_h0: 0.0
-    # u_min [actuator unit]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.0)
-    u_min: 0.0
-    # u_max [actuator unit]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 159.69762655748113)
-    u_max: 0.0
-    # rate_limit [actuator unit/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: None)
-    rate_limit: 0.0
-    # pid_omega [rad/s]; 0 = derived from the decoupled model at u0 (default design value at u0=1.5: 0.3098900012595442)
-    pid_omega: 0.0
+    # b0 [model units (see loops.default_design)]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.b0
+    b0: auto
+    # omega_c [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_c
+    omega_c: auto
+    # omega_o [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_o
+    omega_o: auto
+    # td_r [unit/s^2]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_r
+    td_r: auto
+    # td_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_omega
+    td_omega: auto
+    # td_h0 [s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_h0
+    td_h0: auto
+    # u_min [actuator unit]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.u_min
+    u_min: auto
+    # u_max [actuator unit]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.u_max
+    u_max: auto
+    # rate_limit [actuator unit/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; derived: none (no limit); or a number, used as given (0 included); in effect: /diagnostics in_effect.rate_limit
+    rate_limit: auto
+    # pid_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid_omega
+    pid_omega: auto

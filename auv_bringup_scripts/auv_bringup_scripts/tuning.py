@@ -58,8 +58,10 @@ Regenerate the committed defaults with::
 
     python -m auv_bringup_scripts.tuning --out auv_adrc_controller/config/tuned_gains.yaml
 
-and load them with :func:`auv_adrc_controller.runtime.tuned_overrides`; ``build_loop`` uses them
-as the defaults of the parameters left at 0.0.
+and load them with :func:`auv_adrc_controller.runtime.tuned_overrides` (plain numbers, which
+``build_loop`` uses as given); ``build_loop`` takes them as the value of a parameter left at
+``auto`` (the controller nodes' default), and a node reports it on ``/diagnostics`` as
+``in_effect.<name>: <value> (tuned)``.
 """
 from __future__ import annotations
 
@@ -192,7 +194,7 @@ def _defaults(kind):
 
 
 def _decode(x, space, d0):
-    """Parameter values from the normalised log vector ``x`` (0 = derived default)."""
+    """Parameter values from the normalised log vector ``x`` (``x`` = 0: the derived default)."""
     vals = {}
     for xi, (name, _lo, _hi) in zip(x, space):
         vals[name] = float(math.exp(xi))          # factor (or ratio for omega_o*)

@@ -23,16 +23,59 @@ One check for the command line's ``--set`` (:mod:`auv_bringup_scripts.param_chec
 run-time disturbance changes and missions' ``plant:`` steps
 (:func:`auv_model.parameters.disturbance_change`). :func:`flatten` turns the nested groups of
 a ROS parameter file or a loop design into the dotted names the tables use.
+
+**Auto-or-number parameters.** A row whose default is :data:`AUTO` (the string ``auto``) takes
+either ``auto`` -- the node chooses the value and reports the one in effect (the controllers'
+design parameters, :func:`auv_adrc_controller.runtime.loop_parameters`) -- or a finite number,
+used as given (0 included). :func:`auv_msgs_py.nodes.shell.declare_many` declares such a row with
+rclpy's *dynamic typing* (``ParameterDescriptor.dynamic_typing``), so rclpy takes the string
+``auto``, a double and an integer alike from ``--ros-args -p``, a parameter file or a run-time
+set; :func:`auto_or_number` is the one check of the value, applied by the node, by
+:func:`check_value` (the command line's ``--set``, scenario files) and so refusing the same
+values: another string, a bool, NaN or infinity.
 """
 import math
 import re
 
-__all__ = ['check_value', 'flatten']
+__all__ = ['AUTO', 'is_auto_row', 'auto_or_number', 'check_value', 'flatten']
+
+#: The value of an auto-or-number parameter that lets the node choose (see the module notes).
+AUTO = 'auto'
 
 
 def _unit(description):
     m = re.search(r'\[([^\]]+)\]', description)
     return f' {m.group(1)}' if m else ''
+
+
+def is_auto_row(row):
+    """Whether a table row declares an auto-or-number parameter (its default is ``auto``)."""
+    return isinstance(row[1], str) and row[1] == AUTO
+
+
+def _text_number(value):
+    """A string rcl would read as a double (``-p x:=nan``, ``inf``, ``1e9``) as the float."""
+    try:
+        return float(value)
+    except ValueError:
+        return value
+
+
+def auto_or_number(value, unit=''):
+    """
+    ``(value as held, problem or None)`` for an auto-or-number parameter: :data:`AUTO`, or a
+    finite int or float (held as float); anything else (another string, a bool, None, NaN,
+    infinity) is a problem. ``unit`` (e.g. ``'rad/s'``) is named in the problem.
+    """
+    if isinstance(value, str) and value == AUTO:
+        return AUTO, None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return value, (f'expected {AUTO} or a finite number{f" [{unit}]" if unit else ""}, '
+                       f'got {value!r}')
+    x = float(value)
+    if not math.isfinite(x):
+        return x, f'{x} is not finite (expected {AUTO} or a finite number)'
+    return x, None
 
 
 def check_value(row, value):
@@ -41,16 +84,20 @@ def check_value(row, value):
     ``row``.
     """
     name, default, description, low, high = row[:5]
+    if is_auto_row(row):
+        if isinstance(value, str) and value != AUTO:
+            value = _text_number(value)
+        value, problem = auto_or_number(value, _unit(description).strip())
+        if problem or value == AUTO:
+            return value, problem
+        return _in_range(value, low, high, description)
     if isinstance(default, bool):
         if not isinstance(value, bool):
             return value, f'must be true or false, got {value!r}'
         return value, None
     if isinstance(default, (int, float)):
         if isinstance(value, str) and isinstance(default, float):
-            try:  # rcl reads -p x:=nan / inf / 1e9 as a double
-                value = float(value)
-            except ValueError:
-                pass
+            value = _text_number(value)  # rcl reads -p x:=nan / inf / 1e9 as a double
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             unit = _unit(description)
             return value, f'expected a number{f" [{unit.strip()}]" if unit else ""}, got {value!r}'
@@ -59,13 +106,7 @@ def check_value(row, value):
         x = float(value) if isinstance(default, float) else value
         if isinstance(x, float) and not math.isfinite(x):
             return x, f'{x} is not finite'
-        lo = -math.inf if low is None else low
-        hi = math.inf if high is None else high
-        if not lo <= x <= hi:
-            fmt = (lambda v: f'{v:g}') if isinstance(x, float) else str
-            return x, (f'{fmt(x)} is outside the allowed range [{fmt(lo)}, {fmt(hi)}]'
-                       f'{_unit(description)}')
-        return x, None
+        return _in_range(x, low, high, description)
     if isinstance(default, str):
         if not isinstance(value, str):
             return value, f'expected a string, got {value!r}'
@@ -74,6 +115,16 @@ def check_value(row, value):
         if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
             return value, f'expected a list of names, got {value!r}'
     return value, None
+
+
+def _in_range(x, low, high, description):
+    lo = -math.inf if low is None else low
+    hi = math.inf if high is None else high
+    if not lo <= x <= hi:
+        fmt = (lambda v: f'{v:g}') if isinstance(x, float) else str
+        return x, (f'{fmt(x)} is outside the allowed range [{fmt(lo)}, {fmt(hi)}]'
+                   f'{_unit(description)}')
+    return x, None
 
 
 def flatten(tree, prefix=''):

@@ -91,10 +91,10 @@ def test_param_list_get_set_describe_dump_load_round_trip(vehicle, tmp_path):
     assert (code, out.strip()) == (0, 'Set parameter successful'), err
     wait_log(v, 'depth_controller', r'loop reconfigured \(omega_c=0\.35\)')
 
-    # refused: NaN and a non-positive gain by the node's own check, a value outside the
-    # declared range by rclpy, a string for a double by its type; the value stays 0.35 (dump)
+    # refused: NaN, a non-positive gain and a string other than auto by the node's own check,
+    # a value outside the declared range by rclpy; the value stays 0.35 (dump)
     for value, reason in (('nan', 'nan is not finite'), ('-1', 'must be a finite number > 0'),
-                          ('abc', 'Wrong parameter type')):
+                          ('abc', "omega_c: expected auto or a finite number [rad/s], got 'abc'")):
         code, out, err = v.auv('param', 'set', CTL, 'omega_c', value)
         assert code == 1 and err.startswith('Setting parameter failed: ') and reason in err, \
             (value, out, err)

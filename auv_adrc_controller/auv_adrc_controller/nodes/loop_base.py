@@ -32,13 +32,27 @@ recognises its own sample).
 Run-time parameter changes go through an on-set-parameters callback that builds the candidate
 loop first: a NaN, an out-of-range value or an unknown variant is refused with the reason and the
 old value stays; an accepted change swaps the loop in bumplessly (reset to the measured state).
+
+**Design values in effect.** Every design parameter (gain, bandwidth, TD parameter, limit,
+``pid.*``) is ``auto`` or a number (:func:`~auv_adrc_controller.runtime.loop_parameters`; declared
+with rclpy's dynamic typing, so ``auv param get`` reads ``auto`` or the number set). What the loop
+actually uses is reported on ``/diagnostics``, one value per parameter::
+
+    in_effect.<name>: <value> (<source>)        e.g.  in_effect.omega_c: 0.233482 (tuned)
+
+``<value>`` with 6 significant digits (``none``: no limit), ``<source>`` one of ``set`` (an
+explicit number), ``tuned`` (``auto``: the family's committed tuned default) or ``derived``
+(``auto``: derived from the decoupled model at u0). The start-up line (``<loop> loop up``) and
+every ``loop reconfigured`` line print the same values grouped by source
+(``set: ...; tuned: omega_c=0.233482, ...; derived: ...``, :func:`describe`).
 """
 
 import math
 import time
 
-from auv_adrc_controller.runtime import (build_loop, COMMON_PARAMETERS, LOOP_JOINT,  # noqa: F401
-                                         loop_parameters, LoopRuntime)
+from auv_adrc_controller.runtime import (build_loop, COMMON_PARAMETERS, format_value,  # noqa: F401
+                                         in_effect, LOOP_JOINT, loop_parameters, LoopRuntime,
+                                         MODEL_ONLY, SOURCES)
 from auv_adrc_controller.setpoint_inbox import SetpointInbox
 from auv_msgs_py import convert, qos, topics
 from auv_msgs_py.frames import resolve_frames
@@ -70,14 +84,20 @@ def top_speed():
 
 
 def describe(loop):
-    """The effective design values of a loop (derived ones included), for the log."""
-    items = []
-    for k, v in getattr(loop, 'design', {}).items():
-        if isinstance(v, float):
-            items.append(f'{k}={v:.4g}')
-        elif not isinstance(v, dict):
-            items.append(f'{k}={v}')
-    return ', '.join(items)
+    """
+    The design of a loop for the log: its design choices, then the value in effect of every
+    design parameter grouped by where it came from (``set: ...; tuned: ...; derived: ...``,
+    the values and sources ``/diagnostics`` reports as ``in_effect.*``), then the model values
+    it was built on (``model: a=..., u_trim=...``).
+    """
+    design = getattr(loop, 'design', {})
+    groups = {src: [] for src in SOURCES}
+    for name, (value, src) in in_effect(loop).items():
+        groups[src].append(f'{name}={format_value(value)}')
+    choices = ', '.join(f'{k}={v}' for k, v in design.items() if isinstance(v, str))
+    model = ', '.join(f'{k}={format_value(design[k])}' for k in MODEL_ONLY if k in design)
+    parts = [choices] + [f'{src}: ' + ', '.join(items) for src, items in groups.items() if items]
+    return '; '.join(p for p in parts + [f'model: {model}' if model else ''] if p)
 
 
 class LoopNode(Node):
@@ -303,6 +323,8 @@ class LoopNode(Node):
                   'refused_odom': self.refused_odom}
         labels, dbg = self.rt.loop.debug
         values.update({k: f'{v:.6g}' for k, v in zip(labels, dbg)})
+        values.update({f'in_effect.{k}': f'{format_value(v)} ({src})'
+                       for k, (v, src) in in_effect(self.rt.loop).items()})
         if self.rt.failsafe:
             level = convert.DIAG_ERROR
             text = ('failsafe: no odom yet' if self.last_state is None else

@@ -116,21 +116,32 @@ def parse_value(text):
     return v
 
 
-def coerce(value, declared_type, text=None):
+def _non_finite(value):
+    """``nan``/``inf`` text (``.nan``, ``-inf``, ``Infinity``) as the float; else ``value``."""
+    if isinstance(value, str) and value.strip().lower().lstrip('+-.') in ('nan', 'inf',
+                                                                          'infinity'):
+        return float(value.strip().replace('.', ''))
+    return value
+
+
+def coerce(value, declared_type, text=None, dynamic=False):
     """
     ``value`` converted to the declared parameter type where nothing is lost.
 
     int -> float and ``nan``/``inf`` text -> float for doubles (so the node, not a type error,
     answers a NaN); ints -> floats in double arrays; for a string parameter the typed ``text``
     as it was written (``auv param set /n name 12`` sets ``'12'``). Anything else is returned
-    unchanged, and the node refuses a wrong type with its reason.
+    unchanged, and the node refuses a wrong type with its reason. A ``dynamic`` (dynamically
+    typed) parameter, e.g. a controller gain that takes ``auto`` or a number, keeps the type the
+    value was read with (its declared type is only the current value's), ``nan``/``inf`` text
+    as the float.
     """
+    if dynamic:
+        return _non_finite(value)
     if declared_type == _DOUBLE:
         if isinstance(value, int) and not isinstance(value, bool):
             return float(value)
-        if isinstance(value, str) and value.strip().lower().lstrip('+-.') in ('nan', 'inf',
-                                                                              'infinity'):
-            return float(value.strip().replace('.', ''))
+        value = _non_finite(value)
     if declared_type == _DOUBLE_ARRAY and isinstance(value, list) and all(
             isinstance(x, (int, float)) and not isinstance(x, bool) for x in value):
         return [float(x) for x in value]
@@ -294,7 +305,7 @@ def cmd_set(node, args):
     full = _target(node, args)
     client = _client(node, full)
     d = _describe(node, client, full, [args.parameter_name])[args.parameter_name]
-    value = coerce(parse_value(args.value), d.type, text=args.value)
+    value = coerce(parse_value(args.value), d.type, text=args.value, dynamic=d.dynamic_typing)
     msg = parameter_msg(args.parameter_name, value, d.type)
     result = _call(node, lambda: client.set_parameters([msg]), full,
                    'set_parameters').results[0]
@@ -356,7 +367,7 @@ def cmd_load(node, args):
             print(f'Set parameter {name} failed: not declared on {full}', file=sys.stderr)
             failed += 1
             continue
-        value = coerce(value, descs[name].type)
+        value = coerce(value, descs[name].type, dynamic=descs[name].dynamic_typing)
         if descs[name].read_only:
             if _same(value, python_value(current[name])):
                 print(f'Set parameter {name} skipped: read-only, value unchanged')

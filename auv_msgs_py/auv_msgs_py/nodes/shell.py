@@ -18,7 +18,8 @@ The rclpy side every project node shares: parameters, QoS profiles, executor, ``
   :class:`rcl_interfaces.msg.ParameterDescriptor` with a description that states its unit, a
   ``FloatingPointRange``/``IntegerRange`` that rclpy itself enforces (so ``--ros-args -p dt:=-1``
   and a run-time ``set_parameters`` outside the range are refused with a reason), and
-  ``read_only`` for what cannot change after start (vehicle physics, rates).
+  ``read_only`` for what cannot change after start (vehicle physics, rates); an *auto-or-number*
+  row (default ``auto``, :mod:`auv_msgs_py.param_table`) is declared with ``dynamic_typing``.
 * :func:`to_qos_profile` / :func:`policy_strings`: a contract :class:`~auv_msgs_py.qos.QosSpec`
   as the rclpy ``QoSProfile`` and back.
 * :func:`make_executor`: rclpy's C++ ``EventsExecutor`` where it works, else
@@ -29,6 +30,8 @@ The rclpy side every project node shares: parameters, QoS profiles, executor, ``
 import math
 import os
 import sys
+
+from auv_msgs_py.param_table import is_auto_row
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rcl_interfaces.msg import SetParametersResult
@@ -80,12 +83,17 @@ def declare_many(node, specs):
     """
     Declare a list of ``(name, default, description, low, high, read_only)`` tuples; return
     ``{name: value}``.
+
+    A row whose default is ``auto`` (:func:`auv_msgs_py.param_table.is_auto_row`) is declared
+    with ``dynamic_typing``: rclpy then takes ``auto``, a double or an integer for it (and any
+    other type, which the node's own check refuses with the parameter's name).
     """
     out = {}
     for spec in specs:
         name, default, description, *rest = spec
         low, high, read_only = (list(rest) + [None, None, False])[:3]
-        out[name] = declare(node, name, default, description, low, high, bool(read_only))
+        out[name] = declare(node, name, default, description, low, high, bool(read_only),
+                            dynamic_typing=is_auto_row(spec))
     return out
 
 

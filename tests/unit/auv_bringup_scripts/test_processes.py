@@ -340,6 +340,10 @@ nodes:
     ([('plant', 'lockstep', 'yes please')], 'must be true or false'),
     ([('plant', 'lockstep_joints', ['elevator'])], "unknown joints ['elevator']"),
     ([('*', 'omega_cc', 1.0)], '--set *.omega_cc: no node of this system declares it'),
+    ([('depth_controller', 'omega_c', 'fast')],
+     "--set depth_controller.omega_c: expected auto or a finite number [rad/s], got 'fast'"),
+    ([('depth_controller', 'pid.kd_theta', True)],
+     '--set depth_controller.pid.kd_theta: expected auto or a finite number [SI], got True'),
 ])
 def test_set_is_checked_against_the_declared_parameters(overrides, words):
     assert words in str(errors_of(VEHICLE, overrides=overrides))
@@ -347,11 +351,15 @@ def test_set_is_checked_against_the_declared_parameters(overrides, words):
 
 def test_valid_parameters_and_unknown_nodes_pass_the_check():
     specs = specs_of(VEHICLE, overrides=[('depth_controller', 'omega_c', 0.3),
+                                         ('depth_controller', 'omega_o', 'auto'),
+                                         ('depth_controller', 'pid.kd_theta', 0.0),
                                          ('depth_controller', 'td', 'fhan'),
                                          ('plant', 'dt', 0.01), ('*', 'state_timeout', 1),
                                          ('other', 'anything', 'goes'),
                                          ('*', 'use_sim_time', True)])
     assert '-p omega_c:=0.3' in ' '.join(specs[1].argv)
+    assert '-p omega_o:=auto' in ' '.join(specs[1].argv)
+    assert '-p pid.kd_theta:=0.0' in ' '.join(specs[1].argv)
     assert '-p anything:=goes' in ' '.join(specs[2].argv)  # a node we know nothing about
     err = errors_of(VEHICLE.replace('publish_rate: 50.0', 'publish_rat: 50.0'))
     assert 'nodes.plant.parameters.publish_rat: not a parameter of plant (did you mean ' \

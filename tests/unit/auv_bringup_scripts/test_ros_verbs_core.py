@@ -83,6 +83,17 @@ def test_values_are_read_as_yaml_and_converted_to_the_declared_type():
     assert (msg.name, msg.value.type, msg.value.double_value) == ('omega_c', double, 1.0)
 
 
+def test_a_dynamically_typed_parameter_keeps_the_type_it_was_read_with():
+    """A design gain (auto or a number) currently holding auto is declared STRING: 0.4 still
+    goes as a double, and auto as the string whatever the current type (auv param set/load)."""
+    double, string = 3, 4
+    assert param.coerce(param.parse_value('0.4'), string, text='0.4', dynamic=True) == 0.4
+    assert param.coerce(param.parse_value('auto'), double, text='auto', dynamic=True) == 'auto'
+    assert math.isnan(param.coerce(param.parse_value('nan'), string, text='nan', dynamic=True))
+    msg = param.parameter_msg('omega_c', param.coerce('auto', double, dynamic=True), double)
+    assert (msg.value.type, msg.value.string_value) == (string, 'auto')
+
+
 def test_get_and_describe_print_like_ros2_param():
     assert param.format_get(ParameterValue(type=3, double_value=0.3)) == 'Double value is: 0.3'
     assert param.format_get(ParameterValue(type=4, string_value='adrc')) == \
@@ -103,6 +114,11 @@ def test_dump_text_loads_back_with_nesting_and_wildcards():
     assert '    pid:\n      kp_theta: 2.0\n      tz: 5.0\n' in text
     data = yaml.safe_load(text)
     assert param.parameters_from_file(data, '/auv1/depth_controller') == values
+    # a gain left at auto dumps as the plain string and loads back as it
+    auto = param.dump_text('/d', {'omega_c': 'auto', 'pid.kd_theta': 0.0})
+    assert '    omega_c: auto\n' in auto
+    assert param.parameters_from_file(yaml.safe_load(auto), '/d') == {'omega_c': 'auto',
+                                                                       'pid.kd_theta': 0.0}
     data['/**'] = {'ros__parameters': {'omega_c': 9.0, 'state_timeout': 1.0}}
     data['/*/depth_controller'] = {'ros__parameters': {'u0': 1.0}}
     got = param.parameters_from_file(data, '/auv1/depth_controller')

@@ -1,5 +1,9 @@
 """The parameter-table helpers of the contract (no rclpy)."""
-from auv_msgs_py.param_table import flatten
+import math
+
+from hypothesis import given, strategies as st
+
+from auv_msgs_py.param_table import auto_or_number, check_value, flatten, is_auto_row
 
 
 def test_flatten_gives_dotted_names_of_nested_groups():
@@ -8,3 +12,36 @@ def test_flatten_gives_dotted_names_of_nested_groups():
                              'gains': [1, 2]}
     assert flatten({'a': {}}) == {}
     assert flatten({'x': 1}, 'ns.') == {'ns.x': 1}
+
+
+AUTO_ROW = ('omega_c', 'auto', 'omega_c [rad/s]: auto or a number', None, None, False)
+
+
+def test_check_value_takes_auto_or_a_number_for_an_auto_row():
+    assert is_auto_row(AUTO_ROW) and not is_auto_row(('x', 0.0, 'x [s]', None, None, False))
+    assert check_value(AUTO_ROW, 'auto') == ('auto', None)
+    assert check_value(AUTO_ROW, 0.0) == (0.0, None)          # 0 is a value, not "derived"
+    value, problem = check_value(AUTO_ROW, 3)
+    assert (value, problem) == (3.0, None) and isinstance(value, float)
+    value, problem = check_value(AUTO_ROW, 'nan')             # as rcl reads -p omega_c:=nan
+    assert problem == 'nan is not finite (expected auto or a finite number)'
+    assert check_value(AUTO_ROW, 'fast')[1] == "expected auto or a finite number [rad/s], got 'fast'"
+    assert check_value(AUTO_ROW, True)[1] == 'expected auto or a finite number [rad/s], got True'
+    ranged = ('k', 'auto', 'k [1/s]', 0.0, 2.0, False)
+    assert check_value(ranged, 3.0)[1] == '3 is outside the allowed range [0, 2] 1/s'
+    assert check_value(ranged, 'auto') == ('auto', None)
+
+
+@given(st.one_of(st.floats(), st.integers(), st.booleans(), st.none(), st.text(max_size=8),
+                 st.lists(st.floats(), max_size=2)))
+def test_auto_or_number_accepts_exactly_auto_and_finite_numbers(value):
+    held, problem = auto_or_number(value)
+    ok = value == 'auto' or (isinstance(value, (int, float)) and not isinstance(value, bool)
+                             and math.isfinite(value))
+    assert (problem is None) == ok, (value, problem)
+    if ok and value != 'auto':
+        assert isinstance(held, float) and held == value
+    # the command line's check (check_value) and the node's (auto_or_number) agree on values
+    # that are not text
+    if not isinstance(value, str):
+        assert (check_value(AUTO_ROW, value)[1] is None) == ok
