@@ -43,8 +43,10 @@ SHIPPED = {
        for k in ('speed', 'depth', 'heading')},
 }
 
-_HEADER = ('# ROS 2 parameter file (use with --ros-args --params-file FILE); every parameter the node',
-           '# declares is listed with its default. Units in brackets; see the node\'s descriptors.')
+_HEADER = ('# ROS 2 parameter file (use with --ros-args --params-file FILE); every parameter '
+           'the node',
+           "# declares is listed with its default. Units in brackets; see the node's "
+           'descriptors.')
 
 
 def _rows(path):
@@ -80,7 +82,7 @@ def shipped(path):
 def main(argv=None):
     ap = argparse.ArgumentParser(
         prog='python -m auv_bringup_scripts.param_files',
-        description='Write (or --check) the shipped ROS parameter files from the nodes\' '
+        description="Write (or --check) the shipped ROS parameter files from the nodes' "
                     'parameter tables.')
     ap.add_argument('--root', default='.', help='repository root (default: the current '
                     'directory)')
