@@ -25,7 +25,8 @@ def test_check_value_takes_auto_or_a_number_for_an_auto_row():
     assert (value, problem) == (3.0, None) and isinstance(value, float)
     value, problem = check_value(AUTO_ROW, 'nan')             # as rcl reads -p omega_c:=nan
     assert problem == 'nan is not finite (expected auto or a finite number)'
-    assert check_value(AUTO_ROW, 'fast')[1] == "expected auto or a finite number [rad/s], got 'fast'"
+    assert check_value(AUTO_ROW, 'fast')[1] == \
+        "expected auto or a finite number [rad/s], got 'fast'"
     assert check_value(AUTO_ROW, True)[1] == 'expected auto or a finite number [rad/s], got True'
     ranged = ('k', 'auto', 'k [1/s]', 0.0, 2.0, False)
     assert check_value(ranged, 3.0)[1] == '3 is outside the allowed range [0, 2] 1/s'
