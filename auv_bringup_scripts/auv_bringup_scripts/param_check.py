@@ -19,8 +19,10 @@ The tables are the nodes' own (no copy): :data:`auv_model.parameters.PLANT_PARAM
 :data:`auv_adrc_controller.runtime.COMMON_PARAMETERS` and
 :func:`auv_adrc_controller.runtime.loop_parameters`, rows ``(name, default, description, low,
 high, read_only)``. A value is held to what :func:`auv_msgs_py.nodes.shell.declare` and rclpy
-enforce at start (the default's type, an integer accepted for a float, the inclusive range) and to
-what the node refuses after that (a non-finite number; a controller's loop must build, which
+enforce at start (the default's type, an integer accepted for a float, ``auto`` or a finite number
+for a controller's design value, the inclusive range;
+:func:`auv_msgs_py.param_table.check_value`) and to what the node refuses after that (a
+non-finite number; a controller's loop must build, which
 :func:`~auv_adrc_controller.runtime.build_loop` decides). Without this a typo
 (``depth_controller.omega_cc:=0.3``) was ignored by rclpy and ``omega_c:=nan`` made the node
 exit at start, three respawns in a row. No rclpy is imported here.

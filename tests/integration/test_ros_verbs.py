@@ -120,6 +120,14 @@ def test_param_list_get_set_describe_dump_load_round_trip(vehicle, tmp_path):
     code, out, err = v.auv('param', 'load', CTL, str(f))
     assert code == 0 and 'Set parameter omega_c successful' in out, (out, err)
     assert v.auv('param', 'get', CTL, 'omega_c')[1].strip() == 'Double value is: 0.4'
+    # the dump holds the gains left at auto as the string, and they load back as it
+    assert params['omega_o'] == 'auto' and 'Set parameter omega_o successful' in out, (out, err)
+    assert v.auv('param', 'get', CTL, 'omega_o')[1].strip() == 'String value is: auto'
+    # a file can put a gain that holds a number back to auto
+    f.write_text(yaml.safe_dump({CTL: {'ros__parameters': {'omega_c': 'auto'}}}))
+    code, out, err = v.auv('param', 'load', CTL, str(f))
+    assert code == 0 and 'Set parameter omega_c successful' in out, (out, err)
+    assert v.auv('param', 'get', CTL, 'omega_c')[1].strip() == 'String value is: auto'
 
     f.write_text(yaml.safe_dump({'/**': {'ros__parameters': {'omega_c': 9.0}}}))
     code, out, err = v.auv('param', 'load', CTL, str(f))
