@@ -58,7 +58,7 @@ from auv_msgs_py.param_table import AUTO, auto_or_number, flatten
 from auv_msgs_py.validate import SETPOINT_LIMITS as _SETPOINT_LIMITS
 
 __all__ = ['LoopRuntime', 'StateGap', 'NEUTRAL', 'LOOP_JOINT', 'loop_parameters',
-           'COMMON_PARAMETERS', 'build_loop', 'in_effect', 'format_value', 'SOURCES',
+           'COMMON_PARAMETERS', 'MODEL_ONLY', 'build_loop', 'in_effect', 'format_value', 'SOURCES',
            'family_of', 'tuned_overrides', 'load_tuned', 'default_tuned_path']
 
 #: Neutral actuator command of every loop: fins centred, propeller stopped.
