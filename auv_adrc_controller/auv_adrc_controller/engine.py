@@ -19,7 +19,9 @@ One step ``k`` (both backends, same order, same arithmetic):
 
 1. the plant's state ``k`` (``PlantRuntime``, stamp ``k * period``) is measured (truth plus the
    sensor errors of the sample, if the plant has noise);
-2. setpoints scheduled at or before ``t_k`` are applied;
+2. setpoints due at ``t_k`` are applied: those scheduled at or before it (a timetable,
+   :class:`Timetable`), or what a driver decides from the measured state (a mission's steps,
+   :func:`run_python`'s ``driver``);
 3. each loop's :class:`~auv_adrc_controller.runtime.LoopRuntime` computes its command from the
    state (``dt`` from the stamps; reset on the first state from the applied actuator value; depth
    and heading held until a setpoint exists);
@@ -45,7 +47,7 @@ from auv_msgs_py.loops import LOOP_JOINT, LOOPS
 
 import numpy as np
 
-__all__ = ['Trace', 'run_python', 'run_compiled', 'run_loops', 'run_outage',
+__all__ = ['Trace', 'Timetable', 'run_python', 'run_compiled', 'run_loops', 'run_outage',
            'schedule_arrays']
 
 
@@ -69,23 +71,58 @@ class Trace:
     wall_s: float
 
 
-def run_python(prt, runtimes, schedule, n, on_sample=None, progress=None, changes=()):
+class Timetable:
     """
-    Step ``prt`` (a ``PlantRuntime``) with ``runtimes`` (loop -> ``LoopRuntime``) for ``n``
-    samples; ``schedule`` is a time-sorted list of ``(t, {loop: value})``; ``changes`` a
-    time-sorted list of ``(t, mean NED current [m/s])``, applied at the first sample at or after
-    ``t`` through :meth:`auv_model.plant.Plant.set_disturbance` (the Gauss-Markov part goes on).
+    The setpoints and current changes of a run at fixed times (a scenario's ``setpoints``).
+
+    ``schedule`` is a time-sorted list of ``(t, {loop: value})``; ``changes`` a time-sorted list
+    of ``(t, mean NED current [m/s])``. Each entry is due at the first sample at or after its
+    ``t``; a current change goes through :meth:`auv_model.plant.Plant.set_disturbance` (the
+    Gauss-Markov part goes on). This is the driver protocol of :func:`run_python`:
+    ``step(t, measured, plant)`` returns the setpoints due now (``{loop: value}``, SI) and may
+    change the plant's disturbance; ``done`` True ends the run after the sample (a timetable
+    never does; a mission does when its last step has run).
+    """
+
+    done = False
+
+    def __init__(self, schedule, changes=()):
+        self.schedule, self.changes = list(schedule), list(changes)
+        self.si = self.ci = 0
+
+    def step(self, t, measured, plant):
+        """The setpoints due at ``t`` [s]; applies the current changes due."""
+        due = {}
+        while self.si < len(self.schedule) and self.schedule[self.si][0] <= t + 1e-12:
+            due.update(self.schedule[self.si][1])
+            self.si += 1
+        while self.ci < len(self.changes) and self.changes[self.ci][0] <= t + 1e-12:
+            cur = plant.current
+            plant.set_disturbance(type(cur)(mean=self.changes[self.ci][1], sigma=cur.sigma,
+                                            time_constant=cur.time_constant), plant.noise)
+            self.ci += 1
+        return due
+
+
+def run_python(prt, runtimes, schedule, n, on_sample=None, progress=None, changes=(),
+               driver=None):
+    """
+    Step ``prt`` (a ``PlantRuntime``) with ``runtimes`` (loop -> ``LoopRuntime``) for at most ``n``
+    samples; ``schedule`` and ``changes`` as :class:`Timetable` takes them, or a ``driver`` with
+    its protocol instead (then ``schedule`` and ``changes`` are empty), which may end the run.
 
     ``on_sample(stamp_ns, truth, measured, actuators, changed, commands)`` is called at every
     sample (recording). A run whose state diverges (non-finite, or deeper than 1000 m) stops early
     with ``stable=False``.
     """
+    if driver is None:
+        driver = Timetable(schedule, changes)
+    elif schedule or changes:
+        raise ValueError('run_python: a driver replaces the schedule and the changes')
     T = np.empty(n)
     P, E, V = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 6))
     S, C, A = np.full((n, 3), np.nan), np.empty((n, 3)), np.empty((n, 3))
     kinds = [k for k in LOOPS if k in runtimes]
-    changes = list(changes)
-    si = ci = 0
     stable = True
     t0 = time.perf_counter()
     k = 0
@@ -94,18 +131,9 @@ def run_python(prt, runtimes, schedule, n, on_sample=None, progress=None, change
         t = stamp * 1e-9
         truth = prt.plant.truth
         meas = prt.plant.measure() if prt.plant.noise is not None else truth
-        changed = {}
-        while si < len(schedule) and schedule[si][0] <= t + 1e-12:
-            for kind, v in schedule[si][1].items():
-                runtimes[kind].set_setpoint(v)
-                changed[kind] = v
-            si += 1
-        while ci < len(changes) and changes[ci][0] <= t + 1e-12:
-            cur = prt.plant.current
-            prt.plant.set_disturbance(type(cur)(mean=changes[ci][1], sigma=cur.sigma,
-                                                time_constant=cur.time_constant),
-                                      prt.plant.noise)
-            ci += 1
+        changed = driver.step(t, meas, prt.plant)
+        for kind, v in changed.items():
+            runtimes[kind].set_setpoint(v)
         act = prt.plant.actuators
         for kind in kinds:
             runtimes[kind].set_applied(getattr(act, LOOP_JOINT[kind]))   # actuators/state
@@ -124,6 +152,8 @@ def run_python(prt, runtimes, schedule, n, on_sample=None, progress=None, change
             stable = False
             break
         prt.command({LOOP_JOINT[kind]: u for kind, u in cmds.items()}, t)
+        if driver.done:
+            break
         if k + 1 < n:
             try:
                 prt.advance(t)

@@ -43,6 +43,8 @@ parameter service and fails the mission with the node's reason if it refuses.
 
 :class:`MissionRunner` is the step logic: ``update(t, measured)`` takes the mission time and the
 measured values and returns the setpoints to publish now; the node only feeds it odom and a clock.
+The same runner drives a mission headless (``auv sim MISSION``, :class:`auv_bringup_scripts.sim.
+MissionDriver`), where a ``plant`` step changes the simulated plant with the same check.
 """
 from dataclasses import dataclass, field
 import math
@@ -52,7 +54,8 @@ from auv_bringup_scripts.processes import Checker, load_yaml_with_lines, SystemF
 from auv_msgs_py.validate import validate_setpoint, ValidationError
 from auv_msgs_py.yaml_numbers import FileReadError, read_text
 
-__all__ = ['MissionError', 'Step', 'Mission', 'load_mission', 'parse_mission', 'MissionRunner',
+__all__ = ['MissionError', 'Step', 'Mission', 'load_mission', 'parse_mission', 'mission_from_data',
+           'MissionRunner',
            'DEFAULT_TOL', 'measured_value', 'setpoint_error', 'show_value', 'show_plant',
            'QUANTITIES', 'ACTIONS']
 
@@ -151,7 +154,14 @@ def load_mission(path):
 
 def parse_mission(text, source='<mission>'):
     """Parse and validate mission YAML text into a :class:`Mission`."""
-    data = load_yaml_with_lines(text, source, error=MissionError)
+    return mission_from_data(load_yaml_with_lines(text, source, error=MissionError), source)
+
+
+def mission_from_data(data, source='<mission>'):
+    """
+    Validate parsed mission YAML (a file's document, or a scenario's ``mission`` value) into a
+    :class:`Mission`; errors name the key, and the line when ``data`` carries lines.
+    """
     ck = Checker(source, error=MissionError)
     if isinstance(data, dict) and 'mission' in data:
         ck.unknown_keys(data, {'mission'}, '')

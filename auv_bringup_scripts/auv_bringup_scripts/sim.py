@@ -35,7 +35,8 @@ from auv_msgs_py.frames import JOINT_PROPELLER, JOINT_RUDDER, JOINT_STERN_PLANE
 import numpy as np
 
 __all__ = ['Scenario', 'SimResult', 'ScenarioError', 'BackendError', 'load_scenario',
-           'scenario_from_dict', 'run', 'compare', 'SCENARIO_KEYS', 'BACKENDS']
+           'scenario_from_dict', 'mission_scenario', 'MissionDriver', 'MISSION_DURATION_S',
+           'run', 'compare', 'SCENARIO_KEYS', 'BACKENDS']
 
 LOOPS = loops_registry.LOOPS
 JOINT = loops_registry.LOOP_JOINT
@@ -57,6 +58,10 @@ SCENARIO_KEYS = {
     'setpoints': 'list of {t: s, depth: m, speed: m/s, heading_deg: deg, current: {north, east, '
                  'down} m/s}; current changes the mean current from t on (the parts not named '
                  "keep their value), as a mission's plant: step",
+    'mission': 'instead of setpoints: a mission, in the mission file format (a list of steps, or '
+               "{name, steps}; auv_bringup_scripts/mission.py), run by the mission player's own "
+               'logic on the measured state; the run ends when the mission does (duration: the '
+               'longest it may take, default 3600 s); python backend only',
     'cmd_timeout': 'plant command timeout [s] (default 0.5)',
     'state_timeout': 'controller state timeout [s] (default 0.5)',
 }
@@ -89,6 +94,12 @@ class Scenario:
     current_changes: tuple = ()
     cmd_timeout: float = 0.5
     state_timeout: float = 0.5
+    #: a :class:`auv_bringup_scripts.mission.Mission` that drives the run instead of setpoints
+    mission: object = None
+
+
+#: Default longest run of a mission scenario [s] (it ends when the mission does).
+MISSION_DURATION_S = 3600.0
 
 
 def _num(where, v, low=-math.inf, high=math.inf):
@@ -120,7 +131,8 @@ def scenario_from_dict(d, source='scenario'):
     kw = {}
     if 'name' in d:
         kw['name'] = str(d['name'])
-    kw['duration'] = _num(f'{source}.duration', d.get('duration', 60.0), 0.01, MAX_DURATION_S)
+    kw['duration'] = _num(f'{source}.duration', d.get(
+        'duration', MISSION_DURATION_S if 'mission' in d else 60.0), 0.01, MAX_DURATION_S)
     kw['dt'] = _num(f'{source}.dt', d.get('dt', 0.005), 1e-4, 0.05)
     kw['period'] = _num(f'{source}.period', d.get('period', 0.01), kw['dt'], 1.0)
     ratio = kw['period'] / kw['dt']
@@ -193,6 +205,14 @@ def scenario_from_dict(d, source='scenario'):
         raise ScenarioError(f'{source}.setpoints: times must not decrease')
     kw['setpoints'] = tuple(schedule)
     kw['current_changes'] = tuple(changes)
+    if 'mission' in d:
+        if schedule or changes:
+            raise ScenarioError(f'{source}: give setpoints or a mission, not both')
+        from auv_bringup_scripts.mission import mission_from_data, MissionError
+        try:
+            kw['mission'] = mission_from_data(d['mission'], f'{source}.mission')
+        except MissionError as err:
+            raise ScenarioError(str(err)) from None
     kw['cmd_timeout'] = _num(f'{source}.cmd_timeout', d.get('cmd_timeout', 0.5), 0.0, 60.0)
     kw['state_timeout'] = _num(f'{source}.state_timeout', d.get('state_timeout', 0.5), 0.01, 60.0)
     return Scenario(**kw)
@@ -221,12 +241,93 @@ def load_scenario(path):
         doc = yaml_numbers.load_file(path)
     except yaml_numbers.FileReadError as err:
         raise ScenarioError(str(err)) from None
+    if isinstance(doc, dict) and 'mission' in doc and 'scenario' not in doc:
+        return mission_scenario(path)
     if not isinstance(doc, dict) or 'scenario' not in doc:
-        raise ScenarioError(f'{path}: expected a top-level "scenario:" mapping')
+        raise ScenarioError(f'{path}: expected a top-level "scenario:" mapping (or "mission:", a '
+                            'mission file)')
     extra = sorted(set(doc) - {'scenario'})
     if extra:
         raise ScenarioError(f'{path}: unknown top-level key(s) {extra}')
     return scenario_from_dict(doc['scenario'], source=f'{path}: scenario')
+
+
+def mission_scenario(path):
+    """
+    The scenario of a mission file as ``auv bringup --mission`` runs it: the vehicle at rest at
+    the surface, still water, perfect sensors, the default controllers, until the mission ends
+    (at most :data:`MISSION_DURATION_S`). Errors name the line, as the mission player's do.
+    """
+    import dataclasses
+    from auv_bringup_scripts.mission import load_mission, MissionError
+    try:
+        mission = load_mission(path)
+    except MissionError as err:
+        raise ScenarioError(str(err)) from None
+    return dataclasses.replace(scenario_from_dict({'name': mission.name,
+                                                   'duration': MISSION_DURATION_S}),
+                               mission=mission)
+
+
+def _plant_values(scn):
+    """
+    The plant's disturbance parameters of a scenario's current and noise.
+
+    Those of :data:`auv_model.parameters.PLANT_PARAMETERS`, the values a mission's ``plant`` step
+    changes.
+    """
+    from auv_model.parameters import PLANT_PARAMETERS
+    values = {row[0]: row[1] for row in PLANT_PARAMETERS}
+    for key, name in (('north', 'current_north'), ('east', 'current_east'),
+                      ('down', 'current_down'), ('gm_sigma', 'current_gm_sigma'),
+                      ('gm_tau', 'current_gm_tau')):
+        if key in scn.current:
+            values[name] = scn.current[key]
+    if scn.noise:
+        values['noise'] = True
+        for key in ('position', 'depth', 'attitude', 'rate', 'velocity'):
+            values[f'noise_{key}_std'] = scn.noise.get(key, 0.0)
+    return values
+
+
+class MissionDriver:
+    """
+    Drives a headless run with a mission (the :class:`auv_adrc_controller.engine.Timetable`
+    protocol): the mission player's :class:`~auv_bringup_scripts.mission.MissionRunner` on the
+    measured state of every sample (mission time = simulation time). A ``plant`` step goes through
+    :func:`auv_model.parameters.disturbance_change`, the plant node's own check and models, and
+    is applied at the sample, as the node applies it at a step boundary. ``events`` collects the
+    runner's progress lines (the player's log); ``done`` once the mission completed or failed.
+    """
+
+    def __init__(self, mission, plant_values):
+        from auv_bringup_scripts.mission import MissionRunner
+        self.runner = MissionRunner(mission)
+        self.values = dict(plant_values)
+        self.events = []
+
+    @property
+    def done(self):
+        return self.runner.status != 'running'
+
+    def step(self, t, measured, plant):
+        from auv_bringup_scripts.mission import measured_value, show_plant
+        from auv_model.parameters import disturbance_change
+        due = dict(self.runner.update(t, {k: measured_value(k, measured) for k in LOOPS}))
+        self.events.extend(self.runner.pop_events())
+        for label, changes in self.runner.pop_plant_changes():
+            try:
+                self.values, current, noise = disturbance_change(self.values, changes)
+            except ValueError as err:  # as the plant node refuses it
+                self.runner.fail(t, f'{label}: plant {show_plant(changes)} not applied: {err}')
+                continue
+            plant.set_disturbance(current, noise)
+            # right after the step's own line (the runner may have gone on to the next steps)
+            mine = [i for i, e in enumerate(self.events) if e.startswith(f't={t:.1f} s: {label}:')]
+            self.events.insert(mine[-1] + 1 if mine else len(self.events),
+                               f't={t:.1f} s: {label}: plant {show_plant(changes)} applied')
+        self.events.extend(self.runner.pop_events())
+        return due
 
 
 @dataclass
@@ -243,6 +344,9 @@ class SimResult:
     actuator: dict           # joint -> (N,) actual actuator value after servo dynamics
     wall_s: float
     stable: bool = True
+    #: a mission run: its progress lines (as the mission player logs them) and how it ended
+    events: list = field(default_factory=list)
+    mission_status: str = ''   # '' (no mission), 'done', 'failed' or 'running' (duration over)
 
     @property
     def rtf(self):
@@ -380,7 +484,11 @@ def run(scn, record=None, overrides=None, overwrite=False, progress=None, backen
     """
     if backend not in BACKENDS:
         raise ValueError(f'backend must be one of {", ".join(BACKENDS)}, got {backend!r}')
-    if backend != 'python':
+    if scn.mission is not None and backend == 'compiled':
+        raise BackendError('backend compiled: a mission decides its setpoints from the run (its '
+                           'wait steps); the compiled loop runs a timetable (use --backend '
+                           'python or auto)')
+    if backend != 'python' and scn.mission is None:
         from auv_bringup_scripts import fastsim
         try:
             if record is not None:
@@ -393,14 +501,18 @@ def run(scn, record=None, overrides=None, overwrite=False, progress=None, backen
     from auv_adrc_controller import engine
     prt, loops = build(scn, overrides)
     writer = _Recorder(record, overwrite, loops, prt.plant.noise) if record else None
+    driver = (MissionDriver(scn.mission, _plant_values(scn)) if scn.mission is not None else
+              engine.Timetable(scn.setpoints, scn.current_changes))
     try:
-        trace = engine.run_python(prt, loops, list(scn.setpoints), _samples(scn),
-                                  changes=list(scn.current_changes),
+        trace = engine.run_python(prt, loops, [], _samples(scn), driver=driver,
                                   on_sample=writer.step if writer else None, progress=progress)
     finally:
         if writer is not None:
             writer.close()
-    return result(scn, trace)
+    res = result(scn, trace)
+    if scn.mission is not None:
+        res.events, res.mission_status = driver.events, driver.runner.status
+    return res
 
 
 def _samples(scn):

@@ -25,6 +25,7 @@ DESCRIPTION = ('run a scenario headless with the same cores as the ROS nodes (fa
                'time)')
 EPILOG = """examples:
   auv sim $(auv sim --list | head -1)                  # a shipped scenario
+  auv sim demo                                         # a mission file, headless (see below)
   auv sim dive.yaml -o dive.mcap                       # also write the run as MCAP
   auv sim dive.yaml --controller pid                   # PID baseline on every loop
   auv sim dive.yaml --set depth.td:=fhan --set depth.omega_c:=0.4
@@ -43,6 +44,14 @@ backends (--backend):
             nodes run
   Both draw sensor noise and the Gauss-Markov current from the same seeded random stream, so
   they agree to 1e-9 with noise too (--check-backends shows it).
+
+missions:
+  A mission file (top-level "mission:", the format of auv bringup --mission) runs headless as
+  auv bringup starts it: at rest at the surface, still water, perfect sensors; the mission
+  player's own step logic on the measured state, its progress printed as the player logs it,
+  until the mission ends (exit 1 if it fails). A scenario can hold a mission instead of
+  setpoints (key "mission", with its own initial state, current, noise, controllers). Python
+  backend only: a mission's wait steps decide the setpoints from the run.
 """
 #: Largest difference between the backends that --check-backends accepts (any signal).
 CHECK_TOL = 1e-9
@@ -93,8 +102,10 @@ def _loop_assignment(text):
 
 
 def add_arguments(parser):
-    parser.add_argument('scenario', nargs='?', help='scenario YAML file (or a shipped name)')
-    parser.add_argument('--list', action='store_true', help='list the shipped scenarios')
+    parser.add_argument('scenario', nargs='?',
+                        help='scenario or mission YAML file (or a shipped name)')
+    parser.add_argument('--list', action='store_true',
+                        help='list the shipped scenarios and missions')
     parser.add_argument('-o', '--output', help='write the run as MCAP (rosbag2 layout)')
     parser.add_argument('--overwrite', action='store_true',
                         help='replace an existing --output or --plot file')
@@ -153,16 +164,24 @@ def memory_problem(scn):
             'free: shorten the scenario or --duration')
 
 
-def scenario_dir():
+def scenario_dir(kind='scenarios'):
     from auv_bringup_scripts.paths import share_dir
-    return os.path.join(share_dir('auv_bringup_scripts'), 'config', 'scenarios')
+    return os.path.join(share_dir('auv_bringup_scripts'), 'config', kind)
+
+
+def shipped():
+    """Paths of the shipped scenarios, then the shipped missions."""
+    return [os.path.join(scenario_dir(kind), f) for kind in ('scenarios', 'missions')
+            for f in sorted(os.listdir(scenario_dir(kind))) if f.endswith('.yaml')]
 
 
 def resolve(name):
     if os.path.exists(name):
         return name
-    cand = os.path.join(scenario_dir(), name if name.endswith('.yaml') else name + '.yaml')
-    return cand if os.path.exists(cand) else name
+    for cand in shipped():
+        if os.path.basename(cand) in (name, name + '.yaml'):
+            return cand
+    return name
 
 
 def _fmt(v, unit=''):
@@ -199,9 +218,7 @@ def format_metrics(m, rtf=None):
 def main(args):
     from auv_bringup_scripts import sim
     if args.list:
-        for f in sorted(os.listdir(scenario_dir())):
-            if f.endswith('.yaml'):
-                print(os.path.join(scenario_dir(), f))
+        print('\n'.join(shipped()))
         return 0
     if not args.scenario:
         print('auv sim: a scenario file is required (see auv sim --list)', file=sys.stderr)
@@ -211,7 +228,7 @@ def main(args):
     except sim.ScenarioError as err:
         hint = ''
         if not os.path.exists(args.scenario) and os.sep not in args.scenario:
-            names = sorted(f[:-5] for f in os.listdir(scenario_dir()) if f.endswith('.yaml'))
+            names = [os.path.basename(f)[:-5] for f in shipped()]
             hint = (f'; not a file, and not a shipped scenario{did_you_mean(args.scenario, names)}'
                     f' (shipped: {", ".join(names)}; auv sim --list)')
         print(f'auv sim: {err}{hint}', file=sys.stderr)
@@ -275,9 +292,16 @@ def main(args):
         print(f'auv sim: {err}', file=sys.stderr)
         return 2
     m = res.metrics()
+    if scn.mission is not None:
+        m['mission'] = {'status': res.mission_status, 'events': res.events}
     if args.json:
         print(json.dumps(m, indent=2, default=float))
     else:
+        if res.events:
+            print('\n'.join(res.events) + '\n')
+        if res.mission_status == 'running':
+            print(f'auv sim: the mission was still running after {scn.duration:g} s (duration)',
+                  file=sys.stderr)
         print(f'scenario {scn.name}: {res.t[-1]:.1f} s simulated in {res.wall_s:.2f} s')
         print(format_metrics(m, res.rtf))
     if args.output:
@@ -287,7 +311,7 @@ def main(args):
         from auv_bringup_scripts.sim_plots import plot_runs
         plot_runs({'run': res}, args.plot)
         print(f'wrote {args.plot}')
-    return 0 if res.stable else 1
+    return 0 if res.stable and res.mission_status in ('', 'done') else 1
 
 
 def _with_family(overrides, family):
