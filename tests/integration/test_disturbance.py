@@ -20,9 +20,10 @@ import numpy as np
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from auv_msgs_py import convert, topics
+from auv_msgs_py import convert, qos, topics
 from tests.e2e.util import diag_values, exe, run_cli
 from tests.integration.test_bringup import FAKE
 from tests.support.probe import Probe
@@ -43,9 +44,13 @@ mission:
 def test_a_mission_step_switches_a_cross_current_on_and_adrc_answers(procs, ros_domain,
                                                                       tmp_path):
     probe = Probe(ros_domain)
+    # deep queues: lockstep runs several times faster than real time, and a probe that falls
+    # behind on a loaded machine must not drop what it compares
+    deep = qos.QosSpec('reliable', 'volatile', 1000)
     try:
-        probe.subscribe(topics.ODOM_GROUND_TRUTH, Odometry)
-        probe.subscribe(topics.debug_topic('heading'), Float64MultiArray)
+        probe.subscribe(topics.ODOM_GROUND_TRUTH, Odometry, spec=deep)
+        probe.subscribe(topics.debug_topic('heading'), Float64MultiArray, spec=deep)
+        probe.subscribe(topics.ACTUATORS_CMD, JointState, spec=deep)
         probe.subscribe(topics.DIAGNOSTICS, DiagnosticArray)
         for c in ('speed_controller', 'depth_controller', 'heading_controller'):
             procs.start(c, [exe(c), '--ros-args', '-p', 'use_sim_time:=true'])
@@ -109,12 +114,16 @@ def test_a_mission_step_switches_a_cross_current_on_and_adrc_answers(procs, ros_
             [(True, ''), (True, '')]
         assert probe.wait_for(lambda: sum(m.pose.covariance[14] == pytest.approx(0.05 ** 2)
                                           for _, m in probe.received(topics.ODOM)) > 50, 30)
-        noisy = {convert.stamp_to_ns(m.header.stamp): m.pose.pose.position.z
-                 for _, m in probe.received(topics.ODOM) if m.pose.covariance[14] > 0}
-        exact = {convert.stamp_to_ns(m.header.stamp): m.pose.pose.position.z
-                 for _, m in probe.received(topics.ODOM_GROUND_TRUTH)}
-        errors = [noisy[k] - exact[k] for k in noisy if k in exact]
-        assert len(errors) > 20 and 0.02 < np.std(errors) < 0.1, (len(errors), np.std(errors))
+
+        def errors():
+            """Noisy odom minus the truth of the same steps (the truth's deep queue may lag)."""
+            noisy = {convert.stamp_to_ns(m.header.stamp): m.pose.pose.position.z
+                     for _, m in probe.received(topics.ODOM) if m.pose.covariance[14] > 0}
+            exact = {convert.stamp_to_ns(m.header.stamp): m.pose.pose.position.z
+                     for _, m in probe.received(topics.ODOM_GROUND_TRUTH)}
+            return [noisy[k] - exact[k] for k in noisy if k in exact]
+        err = probe.wait_for(lambda: len(errors()) > 20 and errors(), 30)
+        assert len(err) > 20 and 0.02 < np.std(err) < 0.1, (len(err), np.std(err))
 
         # a plant step the plant refuses fails the mission, with the plant's reason: the
         # player in this process, its mission built past the file check (as a plant of another
@@ -124,10 +133,9 @@ def test_a_mission_step_switches_a_cross_current_on_and_adrc_answers(procs, ros_
                                   '/plant:'), refused
         assert 'current_east' in refused and 'nan' in refused, refused
         truth = [convert.parse_odometry(m) for _, m in probe.received(topics.ODOM_GROUND_TRUTH)]
-        truth_at = [(t, convert.stamp_to_ns(m.header.stamp) * 1e-9)
-                    for t, m in probe.received(topics.ODOM_GROUND_TRUTH)]
-        z3 = [(t, convert.parse_debug(m)['eso_z3'])
-              for t, m in probe.received(topics.debug_topic('heading'))]
+        rudder = [(convert.stamp_to_ns(m.header.stamp) * 1e-9, m.position[0])
+                  for _, m in probe.received(topics.ACTUATORS_CMD) if m.name[0] == 'rudder']
+        debug = [convert.parse_debug(m) for _, m in probe.received(topics.debug_topic('heading'))]
     finally:
         probe.close()
 
@@ -144,13 +152,11 @@ def test_a_mission_step_switches_a_cross_current_on_and_adrc_answers(procs, ros_
     assert np.max(np.abs(np.degrees(psi[after]))) < 3.0
 
     # the heading ESO's total-disturbance estimate answers the step. The debug samples carry no
-    # stamp: they are placed in sim time by the receipt time of the truth
-    recv, stamp = np.array(truth_at).T
-    zt = np.array([np.interp(tr, recv, stamp) for tr, _ in z3])
-    zv = np.array([v for _, v in z3])
+    # stamp; each goes with the rudder command of its step, whose stamp is the state's and whose
+    # value is the debug's `u` (stamp_debug). Placing them by receipt times blurred by seconds
+    # of lockstep time on a loaded machine: 16 samples where 140 were due.
+    zt, zv = stamp_debug(debug, rudder)
     z_before = zv[(zt > t_change - 3.0) & (zt < t_change - 0.2)]
-    # (receipt-time placement blurs on a loaded machine -- seen: 19 samples in a 1 s window of
-    # 50 -- so the window after the change is 2 s and asks for fewer samples; the peak is in it)
     z_step = zv[(zt >= t_change) & (zt < t_change + 2.0)]
     z_late = zv[zt > t_change + 10.0]
     assert len(z_before) > 20 and len(z_step) > 10 and len(z_late) > 20, \
@@ -163,6 +169,28 @@ def test_a_mission_step_switches_a_cross_current_on_and_adrc_answers(procs, ros_
     # ... and, as the vehicle comes to move with the water, the uniform current leaves no
     # lasting moment: the estimate returns to its level (a drift, not a torque, remains)
     assert abs(np.mean(z_late) - level) < 0.2 * peak, (level, np.mean(z_late), peak)
+
+
+def stamp_debug(debug, commands):
+    """
+    ``(stamps [s], eso_z3)`` of the debug samples matched to their step's command.
+
+    ``debug``: parsed debug samples; ``commands``: ``(stamp, value)`` of the same loop's
+    commands. A debug sample's ``u`` is the value of its step's command; a value that occurs
+    exactly once on each side identifies the pair (repeated values -- a saturated or still
+    rudder -- are left out, as are samples whose twin was lost).
+    """
+    import collections
+    n_cmd = collections.Counter(v for _, v in commands)
+    n_dbg = collections.Counter(d['u'] for d in debug)
+    stamp_of = {v: t for t, v in commands if n_cmd[v] == 1}
+    pairs = sorted((stamp_of[d['u']], d['eso_z3']) for d in debug
+                   if n_dbg[d['u']] == 1 and d['u'] in stamp_of)
+    # (a probe that falls behind loses samples of both topics -- the writers keep 10 -- so not
+    # every sample has its twin; most that arrived in pairs are unambiguous)
+    assert len(pairs) >= 0.5 * min(len(debug), len(commands)), (
+        len(pairs), len(debug), len(commands))
+    return np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
 
 
 def refuse_through_the_player(domain):
