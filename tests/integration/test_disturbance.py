@@ -1,5 +1,8 @@
 """Disturbances at run time over DDS (issue 13 part 6): the real plant and the three ADRC
-controllers in lockstep; a mission's ``plant:`` step switches a 0.3 m/s cross current on.
+controllers on sim time at real-time pace; a mission's ``plant:`` step switches a 0.3 m/s cross
+current on. (Not lockstep: a lockstep graph runs several times faster than real time, and the
+in-test probe, a Python executor taking ~1000 messages per simulated second, then lost most of the
+samples around the step on a busy machine -- 7 of 140 in a CI run.)
 
 * the mission player reports the step accepted by ``/plant`` and the mission completes (exit 0);
 * the plant logs the change once at INFO and reports the new current on ``/diagnostics``;
@@ -44,8 +47,7 @@ mission:
 def test_a_mission_step_switches_a_cross_current_on_and_adrc_answers(procs, ros_domain,
                                                                       tmp_path):
     probe = Probe(ros_domain)
-    # deep queues: lockstep runs several times faster than real time, and a probe that falls
-    # behind on a loaded machine must not drop what it compares
+    # deep queues: a probe that falls behind on a loaded machine must not drop what it compares
     deep = qos.QosSpec('reliable', 'volatile', 1000)
     try:
         probe.subscribe(topics.ODOM_GROUND_TRUTH, Odometry, spec=deep)
@@ -54,7 +56,7 @@ def test_a_mission_step_switches_a_cross_current_on_and_adrc_answers(procs, ros_
         probe.subscribe(topics.DIAGNOSTICS, DiagnosticArray)
         for c in ('speed_controller', 'depth_controller', 'heading_controller'):
             procs.start(c, [exe(c), '--ros-args', '-p', 'use_sim_time:=true'])
-        procs.start('plant', [exe('plant'), '--ros-args', '-p', 'lockstep:=true',
+        procs.start('plant', [exe('plant'), '--ros-args', '-p', 'real_time_factor:=1.0',
                               '-p', 'use_sim_time:=true', '-p', 'publish_rate:=50.0',
                               '-p', 'initial_speed:=1.5', '-p', 'initial_depth:=5.0'])
         # the mission starts only once this probe receives the heading debug and the truth: a
