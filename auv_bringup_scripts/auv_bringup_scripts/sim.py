@@ -301,33 +301,38 @@ class MissionDriver:
     """
 
     def __init__(self, mission, plant_values):
-        from auv_bringup_scripts.mission import MissionRunner
+        from auv_bringup_scripts.mission import measured_value, MissionRunner
         self.runner = MissionRunner(mission)
         self.values = dict(plant_values)
         self.events = []
+        self._measured_value = measured_value  # imported once, not at every sample
 
     @property
     def done(self):
         return self.runner.status != 'running'
 
     def step(self, t, measured, plant):
-        from auv_bringup_scripts.mission import measured_value, show_plant
-        from auv_model.parameters import disturbance_change
-        due = dict(self.runner.update(t, {k: measured_value(k, measured) for k in LOOPS}))
+        due = dict(self.runner.update(t, {k: self._measured_value(k, measured) for k in LOOPS}))
         self.events.extend(self.runner.pop_events())
         for label, changes in self.runner.pop_plant_changes():
-            try:
-                self.values, current, noise = disturbance_change(self.values, changes)
-            except ValueError as err:  # as the plant node refuses it
-                self.runner.fail(t, f'{label}: plant {show_plant(changes)} not applied: {err}')
-                continue
-            plant.set_disturbance(current, noise)
-            # right after the step's own line (the runner may have gone on to the next steps)
-            mine = [i for i, e in enumerate(self.events) if e.startswith(f't={t:.1f} s: {label}:')]
-            self.events.insert(mine[-1] + 1 if mine else len(self.events),
-                               f't={t:.1f} s: {label}: plant {show_plant(changes)} applied')
+            self._apply(t, label, changes, plant)
         self.events.extend(self.runner.pop_events())
         return due
+
+    def _apply(self, t, label, changes, plant):
+        """A mission's plant step, checked and applied as the plant node does (rare)."""
+        from auv_bringup_scripts.mission import show_plant
+        from auv_model.parameters import disturbance_change
+        try:
+            self.values, current, noise = disturbance_change(self.values, changes)
+        except ValueError as err:  # as the plant node refuses it
+            self.runner.fail(t, f'{label}: plant {show_plant(changes)} not applied: {err}')
+            return
+        plant.set_disturbance(current, noise)
+        # right after the step's own line (the runner may have gone on to the next steps)
+        mine = [i for i, e in enumerate(self.events) if e.startswith(f't={t:.1f} s: {label}:')]
+        self.events.insert(mine[-1] + 1 if mine else len(self.events),
+                           f't={t:.1f} s: {label}: plant {show_plant(changes)} applied')
 
 
 @dataclass
