@@ -54,7 +54,7 @@ import sys
 
 from auv_msgs_py import loops as loops_registry
 from auv_msgs_py.frames import FRAME_PARAMETERS
-from auv_msgs_py.param_table import AUTO, auto_or_number, flatten
+from auv_msgs_py.param_table import AUTO, auto_or_number, flatten, range_problem
 from auv_msgs_py.validate import SETPOINT_LIMITS as _SETPOINT_LIMITS
 
 __all__ = ['LoopRuntime', 'StateGap', 'NEUTRAL', 'LOOP_JOINT', 'loop_parameters',
@@ -308,16 +308,48 @@ _VARIANTS = {
 }
 #: Design keys that describe the model rather than a tunable; not exposed as parameters.
 MODEL_ONLY = ('a', 'u_trim')
-_UNITS = {'omega': 'rad/s', 'b0': 'model units (see loops.default_design)', 'td_r': 'unit/s^2',
-          'td_h0': 's', 'u_min': 'actuator unit', 'u_max': 'actuator unit',
-          'rate_limit': 'actuator unit/s', 'theta_max': 'rad'}
+#: Bandwidths (controller, observer, TD, PID pole): above zero, and at most 100 rad/s -- a third
+#: of the 100 Hz loop's Nyquist rate; the tuned values stay below 21 rad/s.
+_BANDWIDTH = ('rad/s', 1e-3, 100.0)
+#: Fin angles: stern plane and rudder, at most a right angle (the REMUS 100 fins stop at 13.6 deg).
+_FIN_ANGLE = ('rad', 1e-3, math.pi / 2)
+_FIN_RATE = ('rad/s', 1e-3, 100.0)
+
+#: Unit and inclusive range ``(unit, low, high)`` of every design parameter a number may set
+#: (:func:`loop_parameters`), per loop. The ranges are sanity bounds, not tuning advice: a value
+#: outside one is a typo or a sign error, refused before the loop runs (by the node, by
+#: ``auv bringup --dry-run`` and by ``auv sim``). A ``b0`` range keeps the sign of the input gain
+#: of the REMUS 100 geometry (propeller pushing forward, stern planes and rudder aft of the
+#: centre of gravity; the values :func:`auv_adrc_controller.loops.default_design` derives): a
+#: flipped sign turns the ESO's disturbance compensation into positive feedback. ``td_r`` bounds
+#: the TD reference's acceleration, in the reference's unit per s^2.
+DESIGN_RANGES = {
+    'speed': {
+        'b0': ('(m/s^2)/(rad/s)', 1e-6, 1.0), 'omega_c': _BANDWIDTH, 'omega_o': _BANDWIDTH,
+        'td_r': ('m/s^3', 1e-6, 1e3), 'td_omega': _BANDWIDTH, 'td_h0': ('s', 1e-3, 100.0),
+        'u_min': ('rad/s', -1e3, 1e3), 'u_max': ('rad/s', 1e-3, 1e3),
+        'rate_limit': ('rad/s^2', 1e-3, 1e5), 'pid_omega': _BANDWIDTH},
+    'depth': {
+        'b0_pitch': ('(rad/s^2)/rad', -100.0, -1e-6), 'b0_depth': ('(m/s)/rad', -10.0, -1e-3),
+        'b0_depth3': ('(m/s^3)/rad', 1e-6, 1e3), 'omega_c': _BANDWIDTH, 'omega_o': _BANDWIDTH,
+        'omega_c_pitch': _BANDWIDTH, 'omega_o_pitch': _BANDWIDTH, 'td_r': ('m/s^2', 1e-6, 1e3),
+        'td_omega': _BANDWIDTH, 'td_h0': ('s', 1e-3, 100.0),
+        'theta_max': ('rad', 1e-3, math.radians(80.0)), 'u_max': _FIN_ANGLE,
+        'rate_limit': _FIN_RATE, 'pid.kpz': ('rad/m', 0.0, 100.0),
+        'pid.tz': ('s', 1e-3, 1e4), 'pid.kp_theta': ('rad/rad', 0.0, 1e3),
+        'pid.kd_theta': ('s', 0.0, 1e3), 'pid.ki_theta': ('1/s', 0.0, 1e3),
+        'pid.w_dz': _BANDWIDTH},
+    'heading': {
+        'b0': ('(rad/s^2)/rad', -100.0, -1e-6), 'omega_c': _BANDWIDTH, 'omega_o': _BANDWIDTH,
+        'td_r': ('rad/s^2', 1e-6, 1e3), 'td_omega': _BANDWIDTH, 'td_h0': ('s', 1e-3, 100.0),
+        'u_max': _FIN_ANGLE, 'rate_limit': _FIN_RATE, 'pid_m': ('s^2', 1e-6, 1e4),
+        'pid_d': ('s', -1e4, 1e4), 'pid_omega': _BANDWIDTH},
+}
 
 
-def _unit(key):
-    for prefix, unit in _UNITS.items():
-        if key.startswith(prefix) or key.endswith(prefix) or prefix in key:
-            return unit
-    return 'SI'
+def design_range(kind, key):
+    """``(unit, low, high)`` of the design parameter ``key`` of loop ``kind``."""
+    return DESIGN_RANGES[kind][key]
 
 
 #: ROS parameters every controller node declares besides :func:`loop_parameters` (same table
@@ -336,13 +368,14 @@ COMMON_PARAMETERS = [
 ]
 
 
-def _auto_description(key, derived):
+def _auto_description(kind, key, derived):
     """The descriptor text of design parameter ``key`` (``derived``: its value at u0 = 1.5)."""
+    unit, low, high = design_range(kind, key)
     none = '; derived: none (no limit)' if derived is None else ''
-    return (f"{key} [{_unit(key)}]: {AUTO} = the family's tuned value (config/tuned_gains.yaml, "
+    return (f"{key} [{unit}]: {AUTO} = the family's tuned value (config/tuned_gains.yaml, "
             'at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at '
-            f'u0{none}; or a number, used as given (0 included); in effect: /diagnostics '
-            f'in_effect.{key}')
+            f'u0{none}; or a number in [{low:g}, {high:g}], used as given; in effect: '
+            f'/diagnostics in_effect.{key}')
 
 
 def loop_parameters(kind, u0=1.5):
@@ -369,7 +402,8 @@ def loop_parameters(kind, u0=1.5):
         if isinstance(value, str):
             specs.append((key, value, f'{key} (design choice)', None, None, False))
         elif value is None or isinstance(value, (int, float)):
-            specs.append((key, AUTO, _auto_description(key, value), None, None, False))
+            _, low, high = design_range(kind, key)
+            specs.append((key, AUTO, _auto_description(kind, key, value), low, high, False))
     return specs
 
 
@@ -467,7 +501,10 @@ def build_loop(kind, values, tuned=True):
         if isinstance(flat[key], str):  # a design choice (structure)
             chosen[key] = v
             continue
-        v, problem = auto_or_number(v, _unit(key))
+        unit, low, high = design_range(kind, key)
+        v, problem = auto_or_number(v, unit)
+        if problem is None and v != AUTO:
+            problem = range_problem(v, low, high, unit)
         if problem:
             raise ValueError(f'{key}: {problem}')
         if v != AUTO:

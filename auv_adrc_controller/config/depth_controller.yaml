@@ -29,41 +29,41 @@
     vehicle_params_file: ''
     # structure (design choice)
     structure: cascade
-    # b0_pitch [model units (see loops.default_design)]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.b0_pitch
+    # b0_pitch [(rad/s^2)/rad]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [-100, -1e-06], used as given; in effect: /diagnostics in_effect.b0_pitch
     b0_pitch: auto
-    # b0_depth [model units (see loops.default_design)]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.b0_depth
+    # b0_depth [(m/s)/rad]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [-10, -0.001], used as given; in effect: /diagnostics in_effect.b0_depth
     b0_depth: auto
-    # b0_depth3 [model units (see loops.default_design)]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.b0_depth3
+    # b0_depth3 [(m/s^3)/rad]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [1e-06, 1000], used as given; in effect: /diagnostics in_effect.b0_depth3
     b0_depth3: auto
-    # omega_c [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_c
+    # omega_c [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.omega_c
     omega_c: auto
-    # omega_o [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_o
+    # omega_o [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.omega_o
     omega_o: auto
-    # omega_c_pitch [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_c_pitch
+    # omega_c_pitch [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.omega_c_pitch
     omega_c_pitch: auto
-    # omega_o_pitch [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_o_pitch
+    # omega_o_pitch [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.omega_o_pitch
     omega_o_pitch: auto
-    # td_r [unit/s^2]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_r
+    # td_r [m/s^2]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [1e-06, 1000], used as given; in effect: /diagnostics in_effect.td_r
     td_r: auto
-    # td_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_omega
+    # td_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.td_omega
     td_omega: auto
-    # td_h0 [s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_h0
+    # td_h0 [s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.td_h0
     td_h0: auto
-    # theta_max [rad]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.theta_max
+    # theta_max [rad]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 1.39626], used as given; in effect: /diagnostics in_effect.theta_max
     theta_max: auto
-    # u_max [actuator unit]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.u_max
+    # u_max [rad]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 1.5708], used as given; in effect: /diagnostics in_effect.u_max
     u_max: auto
-    # rate_limit [actuator unit/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.rate_limit
+    # rate_limit [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.rate_limit
     rate_limit: auto
-    # pid.kpz [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid.kpz
+    # pid.kpz [rad/m]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0, 100], used as given; in effect: /diagnostics in_effect.pid.kpz
     pid.kpz: auto
-    # pid.tz [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid.tz
+    # pid.tz [s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 10000], used as given; in effect: /diagnostics in_effect.pid.tz
     pid.tz: auto
-    # pid.kp_theta [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid.kp_theta
+    # pid.kp_theta [rad/rad]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0, 1000], used as given; in effect: /diagnostics in_effect.pid.kp_theta
     pid.kp_theta: auto
-    # pid.kd_theta [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid.kd_theta
+    # pid.kd_theta [s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0, 1000], used as given; in effect: /diagnostics in_effect.pid.kd_theta
     pid.kd_theta: auto
-    # pid.ki_theta [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid.ki_theta
+    # pid.ki_theta [1/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0, 1000], used as given; in effect: /diagnostics in_effect.pid.ki_theta
     pid.ki_theta: auto
-    # pid.w_dz [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid.w_dz
+    # pid.w_dz [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.pid.w_dz
     pid.w_dz: auto

@@ -27,25 +27,25 @@
     u0: 1.5
     # Remus100Params YAML for the nominal model the design uses (empty: published REMUS 100 values)
     vehicle_params_file: ''
-    # b0 [model units (see loops.default_design)]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.b0
+    # b0 [(rad/s^2)/rad]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [-100, -1e-06], used as given; in effect: /diagnostics in_effect.b0
     b0: auto
-    # omega_c [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_c
+    # omega_c [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.omega_c
     omega_c: auto
-    # omega_o [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_o
+    # omega_o [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.omega_o
     omega_o: auto
-    # td_r [unit/s^2]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_r
+    # td_r [rad/s^2]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [1e-06, 1000], used as given; in effect: /diagnostics in_effect.td_r
     td_r: auto
-    # td_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_omega
+    # td_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.td_omega
     td_omega: auto
-    # td_h0 [s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_h0
+    # td_h0 [s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.td_h0
     td_h0: auto
-    # u_max [actuator unit]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.u_max
+    # u_max [rad]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 1.5708], used as given; in effect: /diagnostics in_effect.u_max
     u_max: auto
-    # rate_limit [actuator unit/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.rate_limit
+    # rate_limit [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.rate_limit
     rate_limit: auto
-    # pid_m [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid_m
+    # pid_m [s^2]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [1e-06, 10000], used as given; in effect: /diagnostics in_effect.pid_m
     pid_m: auto
-    # pid_d [SI]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid_d
+    # pid_d [s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [-10000, 10000], used as given; in effect: /diagnostics in_effect.pid_d
     pid_d: auto
-    # pid_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid_omega
+    # pid_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.pid_omega
     pid_omega: auto

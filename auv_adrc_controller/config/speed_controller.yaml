@@ -27,23 +27,23 @@
     u0: 1.5
     # Remus100Params YAML for the nominal model the design uses (empty: published REMUS 100 values)
     vehicle_params_file: ''
-    # b0 [model units (see loops.default_design)]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.b0
+    # b0 [(m/s^2)/(rad/s)]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [1e-06, 1], used as given; in effect: /diagnostics in_effect.b0
     b0: auto
-    # omega_c [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_c
+    # omega_c [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.omega_c
     omega_c: auto
-    # omega_o [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.omega_o
+    # omega_o [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.omega_o
     omega_o: auto
-    # td_r [unit/s^2]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_r
+    # td_r [m/s^3]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [1e-06, 1000], used as given; in effect: /diagnostics in_effect.td_r
     td_r: auto
-    # td_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_omega
+    # td_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.td_omega
     td_omega: auto
-    # td_h0 [s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.td_h0
+    # td_h0 [s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.td_h0
     td_h0: auto
-    # u_min [actuator unit]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.u_min
+    # u_min [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [-1000, 1000], used as given; in effect: /diagnostics in_effect.u_min
     u_min: auto
-    # u_max [actuator unit]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.u_max
+    # u_max [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 1000], used as given; in effect: /diagnostics in_effect.u_max
     u_max: auto
-    # rate_limit [actuator unit/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; derived: none (no limit); or a number, used as given (0 included); in effect: /diagnostics in_effect.rate_limit
+    # rate_limit [rad/s^2]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; derived: none (no limit); or a number in [0.001, 100000], used as given; in effect: /diagnostics in_effect.rate_limit
     rate_limit: auto
-    # pid_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number, used as given (0 included); in effect: /diagnostics in_effect.pid_omega
+    # pid_omega [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.pid_omega
     pid_omega: auto

@@ -30,13 +30,22 @@ exit at start, three respawns in a row. No rclpy is imported here.
 import re
 
 from auv_bringup_scripts.argtypes import did_you_mean
-from auv_msgs_py.param_table import check_value, flatten
+from auv_bringup_scripts.processes import load_yaml_with_lines, SystemFileError
+from auv_msgs_py.param_table import check_value
+from auv_msgs_py.yaml_numbers import FileReadError, read_text
 
-__all__ = ['declarations', 'check_value', 'check_node', 'LOOP_KINDS']
+__all__ = ['declarations', 'check_value', 'check_node', 'check_files', 'LOOP_KINDS',
+           'ParameterFileError', 'read_parameter_file', 'key_matches', 'sections',
+           'node_parameters']
 
 LOOP_KINDS = ('speed', 'depth', 'heading')
 #: Every rclpy node has it.
 _BUILTIN = [('use_sim_time', False, 'use /clock as the node clock', None, None, False)]
+_LAYOUT = 'expected "<node or /**>: ros__parameters: ..."'
+
+
+class ParameterFileError(SystemFileError):
+    """A ROS parameter file is invalid (``file:line: key: message`` for every problem)."""
 
 
 def declarations(package, executable):
@@ -59,40 +68,144 @@ def loop_executables():
     return tuple(f'{k}_controller' for k in LOOP_KINDS)
 
 
-def _file_values(params_files, node_name):
-    """
-    Parameters of ``node_name`` in ROS parameter files (``/**`` and the node's own section),
-    flattened with dots; unreadable files are skipped (the node reports them itself).
-    """
-    import yaml
+# ---------------------------------------------------------------------- ROS parameter files
 
-    from auv_msgs_py.yaml_numbers import safe_load
+def read_parameter_file(path):
+    """
+    A ROS parameter file (``<node or /**>: ros__parameters: {...}``), parsed with the line of
+    every key (:func:`auv_bringup_scripts.processes.load_yaml_with_lines`; ``1e9`` is a number,
+    as rcl reads it). :class:`ParameterFileError` ``path:line: reason`` if it cannot be read, is
+    not YAML or has not that layout.
+    """
+    try:
+        text = read_text(path)
+    except FileReadError as err:
+        raise ParameterFileError(path, [(0, '', err.reason)]) from None
+    doc = load_yaml_with_lines(text, path, error=ParameterFileError)
+    if not isinstance(doc, dict) or not doc:
+        raise ParameterFileError(path, [(0, '', f'not a ROS parameter file ({_LAYOUT})')])
+    lines = getattr(doc, 'key_lines', {})
+    bad = [(lines.get(k, 0), str(k), f'not a ROS parameter section ({_LAYOUT})')
+           for k, v in doc.items() if not isinstance(v, dict)
+           or not isinstance(v.get('ros__parameters'), dict)]
+    if bad:
+        raise ParameterFileError(path, bad)
+    return doc
+
+
+def key_matches(key, full_name):
+    """
+    Whether a parameter-file node key (``/**``, ``/*/plant``, ``plant``, ``/auv1/plant``)
+    names the node ``full_name``, as rcl matches it (``*`` one name token, ``**`` any).
+    """
+    key = key if key.startswith('/') else '/' + key
+    rx = ''.join('.*' if tok == '**' else '[^/]*' if tok == '*' else re.escape(tok)
+                 for tok in re.split(r'(\*\*|\*)', key))
+    return re.fullmatch(rx, full_name) is not None
+
+
+def _with_lines(mapping, prefix=''):
+    """``{dotted name: (value, line)}`` of a nested ``ros__parameters`` mapping."""
     out = {}
-    for path in params_files:
-        try:
-            with open(path, encoding='utf-8') as f:
-                doc = safe_load(f)
-        except (OSError, yaml.YAMLError, UnicodeDecodeError):
-            continue
-        if not isinstance(doc, dict):
-            continue
-        for key, section in doc.items():
-            if not isinstance(section, dict) or not isinstance(key, str):
-                continue
-            if key not in ('/**', node_name) and not key.endswith('/' + node_name):
-                continue
-            params = section.get('ros__parameters')
-            if isinstance(params, dict):
-                out.update(flatten(params))  # nested ROS groups -> dotted names
+    for k, v in mapping.items():
+        line = getattr(mapping, 'key_lines', {}).get(k, 0)
+        if isinstance(v, dict):
+            out.update(_with_lines(v, f'{prefix}{k}.'))
+        else:
+            out[f'{prefix}{k}'] = (v, line)
     return out
 
 
-def check_node(package, executable, node_name, given, params_files=(), wildcard=()):
+def sections(doc, full_name, use_wildcard=True):
     """
-    Problems ``[(parameter, message)]`` of the parameters ``given`` ({name: value}) to one
-    node; names in ``wildcard`` came from ``*.name`` and may be undeclared (rclpy ignores an
-    override nobody declares). Empty for a node :func:`declarations` does not know.
+    ``[(key, wildcard, {name: (value, line)})]``: the sections of a parsed parameter file that
+    apply to node ``full_name``, wildcard ones (``/**``, ``/*/x``) first and the node's own after
+    them, which is the order in which a later value overrides an earlier one.
     """
+    keys = [k for k in doc if '*' in str(k)] if use_wildcard else []
+    keys += [k for k in doc if '*' not in str(k)]
+    return [(k, '*' in str(k), _with_lines(doc[k]['ros__parameters'])) for k in keys
+            if key_matches(str(k), full_name)]
+
+
+def node_parameters(doc, full_name, use_wildcard=True):
+    """
+    ``{name: (value, line)}`` that node ``full_name`` takes from a parsed parameter file (its own
+    section overrides a wildcard one; ``{}`` when none applies); what ``--params-file`` gives it.
+    """
+    out = {}
+    for _, _, values in sections(doc, full_name, use_wildcard):
+        out.update(values)
+    return out
+
+
+def _file_values(params_files, full_names):
+    """
+    ``{name: (value, 'path:line')}`` the nodes ``full_names`` take from ``params_files`` (later
+    files and own sections override); unreadable files are left out (:func:`check_files`
+    reports them).
+    """
+    out = {}
+    for path in params_files:
+        try:
+            doc = read_parameter_file(path)
+        except ParameterFileError:
+            continue
+        for full_name in full_names:
+            out.update({name: (value, f'{path}:{line}')
+                        for name, (value, line) in node_parameters(doc, full_name).items()})
+    return out
+
+
+def check_files(package, executable, full_names, params_files):
+    """
+    Problems ``[(path, line, parameter, message)]`` of the values ``params_files`` give the
+    nodes ``full_names`` (one node's names in every namespace it runs in): an unreadable or
+    malformed file, a name the node does not declare in a section of its own (rclpy would ignore
+    it; a wildcard section may hold other nodes' parameters), a value the declaration refuses.
+    Empty for a node :func:`declarations` does not know.
+    """
+    table = declarations(package, executable)
+    problems = []
+    for path in params_files:
+        try:
+            doc = read_parameter_file(path)
+        except ParameterFileError as err:
+            problems += [(path, line, key, msg) for line, key, msg in err.errors]
+            continue
+        if table is None:
+            continue
+        seen = set()
+        for full_name in full_names:
+            for key, wildcard, values in sections(doc, full_name):
+                for name, (value, line) in values.items():
+                    if (key, name) in seen:
+                        continue
+                    seen.add((key, name))
+                    row = table.get(name)
+                    if row is None:
+                        if not wildcard:
+                            problems.append((path, line, name, f'not a parameter of {full_name}'
+                                             + did_you_mean(name, table)))
+                        continue
+                    problem = check_value(row, value)[1]
+                    if problem:
+                        problems.append((path, line, name, problem))
+    return sorted(problems, key=lambda p: (params_files.index(p[0]), p[1]))
+
+
+def check_node(package, executable, node_name, given, params_files=(), wildcard=(),
+               full_names=None):
+    """
+    Problems ``[(parameter, message, where)]`` of the parameters ``given`` ({name: value}) to
+    one node; names in ``wildcard`` came from ``*.name`` and may be undeclared (rclpy ignores an
+    override nobody declares). The loop (or plant) the node would build is checked with the
+    values of ``params_files`` for ``full_names`` (default ``/node_name``) under ``given``;
+    ``where`` is the ``path:line`` of a refused value that came from a file, else None (the
+    files' own values are :func:`check_files`' to report). Empty for a node
+    :func:`declarations` does not know.
+    """
+    full_names = full_names or ['/' + node_name]
     table = declarations(package, executable)
     if table is None:
         return []
@@ -103,25 +216,34 @@ def check_node(package, executable, node_name, given, params_files=(), wildcard=
         if row is None:
             if name not in wildcard:
                 problems.append((name, f'not a parameter of {node_name}'
-                                 + did_you_mean(name, table)))
+                                 + did_you_mean(name, table), None))
             continue
         held[name], problem = check_value(row, value)
         if problem:
-            problems.append((name, problem))
-    if not problems and executable in loop_executables():
-        problems += _loop_builds(executable.rsplit('_', 1)[0], table, held,
-                                 _file_values(params_files, node_name))
-    elif not problems and executable == 'plant':
+            problems.append((name, problem, None))
+    if problems:
+        return problems
+    located = _file_values(params_files, full_names)
+    from_files = {k: v for k, (v, _) in located.items() if k in table and k not in held}
+    if executable in loop_executables():
+        refused = _loop_builds(executable.rsplit('_', 1)[0], table, held, from_files)
+    elif executable == 'plant':
         from auv_model.parameters import check_plant_values
         values = {n: row[1] for n, row in table.items()}
-        values.update(_file_values(params_files, node_name))
+        values.update(from_files)
         values.update(held)
-        problems += _refusal(check_plant_values, values, held)
-    return problems
+        refused = _refusal(check_plant_values, values, {**from_files, **held})
+    else:
+        refused = []
+    return [(name, msg, located[name][1] if name in from_files else None)
+            for name, msg in refused]
 
 
 def _refusal(check, values, held):
-    """``[(parameter or '', reason)]`` of ``check(values)`` raising ValueError, else []."""
+    """
+    ``[(parameter or '', reason)]`` of ``check(values)`` raising ValueError, else []; the
+    parameter is the one of ``held`` (the values given, not defaults) the reason names first.
+    """
     try:
         check(values)
     except ValueError as err:
@@ -145,4 +267,4 @@ def _loop_builds(kind, table, held, from_files):
     for k, v in values.items():
         if isinstance(v, int) and not isinstance(v, bool) and isinstance(table[k][1], float):
             values[k] = float(v)
-    return _refusal(lambda v: build_loop(kind, v), values, held)
+    return _refusal(lambda v: build_loop(kind, v), values, {**from_files, **held})

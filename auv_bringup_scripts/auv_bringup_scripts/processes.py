@@ -505,7 +505,8 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
             ck.fail(0, f'--set {node_name}.{pname}', f'no node {node_name!r} in this system'
                     f'{did_you_mean(node_name, names)} (nodes: {", ".join(sorted(names))}, '
                     'or * for all)')
-    _check_parameters(ck, node_entries, overrides)
+    namespaces = _vehicle_namespaces(ns_value, vehicles)
+    _check_parameters(ck, node_entries, overrides, namespaces)
     if sim_time:
         overrides = [('*', 'use_sim_time', True)] + list(overrides)
     for entry in node_entries:
@@ -517,7 +518,6 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
     viewer = _foxglove_conf(ck, system, foxglove, foxglove_host)
     ck.raise_if_any()
 
-    namespaces = _vehicle_namespaces(ns_value, vehicles)
     multi = vehicles is not None and vehicles > 1
     specs = []
     if record:
@@ -554,27 +554,47 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
     return specs
 
 
-def _check_parameters(ck, entries, overrides):
+def _check_parameters(ck, entries, overrides, namespaces):
     """
-    The file's ``parameters:`` and the ``--set`` overrides of every node, checked against the
-    node's declared parameters (:mod:`auv_bringup_scripts.param_check`) before anything runs.
+    The file's ``parameters:``, the node's parameter files and the ``--set`` overrides of every
+    node, checked against the node's declared parameters (:mod:`auv_bringup_scripts.param_check`)
+    before anything runs. A problem in a parameter file names the file and its line after the
+    system file's line that lists it.
     """
     from auv_bringup_scripts import param_check
+    from auv_bringup_scripts.recorder import resolve_topic
     for entry in entries:
         given, origin, wildcard = {}, {}, set()
         for pname, value in entry['parameters'].items():
-            given[pname], origin[pname] = value, f'nodes.{entry["name"]}.parameters.{pname}'
+            given[pname] = value
+            origin[pname] = (entry['parameter_lines'].get(pname, 0),
+                             f'nodes.{entry["name"]}.parameters.{pname}')
         for node, pname, value in overrides:
             if node in ('*', entry['name']):
-                given[pname], origin[pname] = value, f'--set {node}.{pname}'
+                given[pname], origin[pname] = value, (0, f'--set {node}.{pname}')
                 if node == '*':
                     wildcard.add(pname)
                 else:
                     wildcard.discard(pname)
-        for pname, msg in param_check.check_node(entry['package'], entry['executable'],
-                                                 entry['node_name'], given,
-                                                 entry['params_files'], wildcard):
-            ck.fail(0, origin.get(pname, f'nodes.{entry["name"]}'), msg)
+        if entry['scope'] == 'global':
+            full_names = [resolve_topic(entry['node_name'], entry['namespace'] or '/')]
+        else:
+            full_names = [resolve_topic(entry['node_name'], ns) for ns in namespaces]
+        where = dict(zip(entry['params_files'], entry['params_file_keys']))
+        in_files = param_check.check_files(entry['package'], entry['executable'], full_names,
+                                           entry['params_files'])
+        for path, line, pname, msg in in_files:
+            fline, fkey = where[path]
+            ck.fail(fline, fkey, f'{path}:{line}: {pname}: {msg}' if line else f'{path}: {msg}')
+        files = () if in_files else entry['params_files']  # the loop is judged on good files
+        for pname, msg, in_file in param_check.check_node(
+                entry['package'], entry['executable'], entry['node_name'], given, files,
+                wildcard, full_names):
+            if in_file:   # a value of a parameter file that the loop refuses
+                fline, fkey = where[in_file.rsplit(':', 1)[0]]
+                ck.fail(fline, fkey, f'{in_file}: {pname}: {msg}')
+            else:
+                ck.fail(*origin.get(pname, (0, f'nodes.{entry["name"]}')), msg)
     tables = [t for t in (param_check.declarations(e['package'], e['executable'])
                           for e in entries) if t is not None]
     for node, pname, _ in overrides:
@@ -701,7 +721,7 @@ def _node(ck, nodes, name, node, defaults, resolver, share_dir, base_dir):
         args = []
     entry['args'] = [str(a) for a in args]
 
-    files = []
+    files, file_keys = [], []
     if 'params_file' in node and 'params_files' in node:
         ck.fail(ck.line_of(node, 'params_file'), f'{prefix}params_file',
                 'give either params_file or params_files, not both')
@@ -735,20 +755,10 @@ def _node(ck, nodes, name, node, defaults, resolver, share_dir, base_dir):
             if not optional:
                 ck.fail(iline, f'{prefix}{key}[{i}]', f'parameter file not found: {path}')
             continue
-        try:
-            with open(path, encoding='utf-8') as f:
-                content = yaml.safe_load(f)
-        except (OSError, yaml.YAMLError) as e:
-            ck.fail(iline, f'{prefix}{key}[{i}]', f'unreadable parameter file {path}: {e}')
-            continue
-        if not isinstance(content, dict) or not any(
-                isinstance(v, dict) and 'ros__parameters' in v for v in content.values()):
-            ck.fail(iline, f'{prefix}{key}[{i}]',
-                    f'{path} is not a ROS parameter file '
-                    '(expected <node or /**>: ros__parameters:)')
-            continue
         files.append(path)
+        file_keys.append((iline, f'{prefix}{key}[{i}]'))
     entry['params_files'] = files
+    entry['params_file_keys'] = file_keys   # where each file is named, for its problems
 
     params = ck.mapping(node, 'parameters', prefix, _Map())
     good_params = {}
@@ -764,6 +774,7 @@ def _node(ck, nodes, name, node, defaults, resolver, share_dir, base_dir):
         else:
             good_params[pname] = val
     entry['parameters'] = good_params
+    entry['parameter_lines'] = {p: ck.line_of(params, p) for p in good_params}
     remaps = ck.mapping(node, 'remaps', prefix, _Map())
     good_remaps = []
     for src, dst in (remaps or {}).items():

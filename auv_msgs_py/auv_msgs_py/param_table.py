@@ -37,7 +37,7 @@ values: another string, a bool, NaN or infinity.
 import math
 import re
 
-__all__ = ['AUTO', 'is_auto_row', 'auto_or_number', 'check_value', 'flatten']
+__all__ = ['AUTO', 'is_auto_row', 'auto_or_number', 'check_value', 'range_problem', 'flatten']
 
 #: The value of an auto-or-number parameter that lets the node choose (see the module notes).
 AUTO = 'auto'
@@ -61,6 +61,14 @@ def _text_number(value):
         return value
 
 
+def _as_double(value):
+    """``float(value)``; an integer beyond the doubles (a YAML ``1000...0``) is +-infinity."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
+
+
 def auto_or_number(value, unit=''):
     """
     ``(value as held, problem or None)`` for an auto-or-number parameter: :data:`AUTO`, or a
@@ -72,7 +80,7 @@ def auto_or_number(value, unit=''):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         return value, (f'expected {AUTO} or a finite number{f" [{unit}]" if unit else ""}, '
                        f'got {value!r}')
-    x = float(value)
+    x = _as_double(value)
     if not math.isfinite(x):
         return x, f'{x} is not finite (expected {AUTO} or a finite number)'
     return x, None
@@ -103,7 +111,7 @@ def check_value(row, value):
             return value, f'expected a number{f" [{unit.strip()}]" if unit else ""}, got {value!r}'
         if isinstance(default, int) and not isinstance(value, int):
             return value, f'expected an integer, got {value!r}'
-        x = float(value) if isinstance(default, float) else value
+        x = _as_double(value) if isinstance(default, float) else value
         if isinstance(x, float) and not math.isfinite(x):
             return x, f'{x} is not finite'
         return _in_range(x, low, high, description)
@@ -118,13 +126,21 @@ def check_value(row, value):
 
 
 def _in_range(x, low, high, description):
+    return x, range_problem(x, low, high, _unit(description).strip())
+
+
+def range_problem(x, low, high, unit=''):
+    """
+    The problem of number ``x`` outside the inclusive range ``[low, high]`` (None: open side),
+    e.g. ``'150 is outside the allowed range [0.001, 100] rad/s'``; None inside it.
+    """
     lo = -math.inf if low is None else low
     hi = math.inf if high is None else high
-    if not lo <= x <= hi:
-        fmt = (lambda v: f'{v:g}') if isinstance(x, float) else str
-        return x, (f'{fmt(x)} is outside the allowed range [{fmt(lo)}, {fmt(hi)}]'
-                   f'{_unit(description)}')
-    return x, None
+    if lo <= x <= hi:
+        return None
+    fmt = (lambda v: f'{v:g}') if isinstance(x, float) else str
+    tail = f' {unit}' if unit else ''
+    return f'{fmt(x)} is outside the allowed range [{fmt(lo)}, {fmt(hi)}]{tail}'
 
 
 def flatten(tree, prefix=''):

@@ -135,6 +135,17 @@ def write_issue11_files(d, valid_mcap):
                           '    executable: depth_controller\n    parameters: {omega_cc: 0.3}\n',
         'sys_param_nan': 'nodes:\n  plant:\n    package: auv_model\n    executable: plant\n'
                          '    parameters: {dt: .nan}\n',
+        # a controller's parameter file with a typo and a value outside its range, listed by a
+        # system file (a relative path is relative to the system file)
+        'ctl_params': '/depth_controller:\n  ros__parameters:\n    omega_c: 0.3\n'
+                      '    omega_cc: 0.3\n/**:\n  ros__parameters:\n    omega_o: 500.0\n',
+        'sys_params_file': 'nodes:\n  depth_controller:\n    package: auv_adrc_controller\n'
+                           '    executable: depth_controller\n'
+                           '    params_files: [ctl_params.yaml]\n',
+        'ctl_not_params': '- just\n- a list\n',
+        'sys_not_params_file': 'nodes:\n  depth_controller:\n    package: auv_adrc_controller\n'
+                               '    executable: depth_controller\n'
+                               '    params_files: [ctl_not_params.yaml]\n',
     }
     paths = {}
     for name, text in texts.items():
@@ -325,7 +336,14 @@ def issue11_cases(f, d):
          '--set depth_controller.omega_c: nan is not finite'),
         ('bringup --dry-run: --set omega_c -1', [AUV, 'bringup', '--set',
                                                  'depth_controller.omega_c:=-1', '--dry-run'], 2,
-         'omega_c must be a finite number > 0, got -1.0'),
+         '--set depth_controller.omega_c: -1 is outside the allowed range [0.001, 100] rad/s'),
+        ('bringup --dry-run: --set b0 of the wrong sign',
+         [AUV, 'bringup', '--set', 'heading_controller.b0:=1.6', '--dry-run'], 2,
+         '--set heading_controller.b0: 1.6 is outside the allowed range [-100, -1e-06] '
+         '(rad/s^2)/rad'),
+        ('sim: --set a gain out of range', [AUV, 'sim', 'dive_10m', '--set',
+                                            'depth.omega_o:=1000'], 2,
+         'omega_o: 1000 is outside the allowed range [0.001, 100] rad/s'),
         ('bringup --dry-run: --set td unknown', [AUV, 'bringup', '--set',
                                                  'depth_controller.td:=bogus', '--dry-run'], 2,
          'td must be one of'),
@@ -414,7 +432,19 @@ def issue11_cases(f, d):
          'nodes.depth_controller.parameters.omega_cc: not a parameter of depth_controller '
          '(did you mean omega_c?)'),
         ('system file: parameter nan', [AUV, 'bringup', f['sys_param_nan'], '--dry-run'], 2,
-         'nodes.plant.parameters.dt'),
+         'sys_param_nan.yaml:5: nodes.plant.parameters.dt'),
+        ('parameter file: a typo, with its line', [AUV, 'bringup', f['sys_params_file'],
+                                                   '--dry-run'], 2,
+         'sys_params_file.yaml:5: nodes.depth_controller.params_files[0]: '
+         f"{f['ctl_params']}:4: omega_cc: not a parameter of /depth_controller "
+         '(did you mean omega_c?)'),
+        ('parameter file: a gain out of range in a wildcard section',
+         [AUV, 'bringup', f['sys_params_file'], '--dry-run'], 2,
+         f"{f['ctl_params']}:7: omega_o: 500 is outside the allowed range [0.001, 100] rad/s"),
+        ('parameter file: not the ROS layout', [AUV, 'bringup', f['sys_not_params_file'],
+                                                '--dry-run'], 2,
+         f"{f['ctl_not_params']}: not a ROS parameter file (expected \"<node or /**>: "
+         'ros__parameters: ...")'),
         ('system file: not UTF-8', [AUV, 'bringup', f['binary_yaml'], '--dry-run'], 2,
          'not a UTF-8 text file'),
         ('system file: a directory', [AUV, 'bringup', f['a_dir'], '--dry-run'], 2,

@@ -91,9 +91,12 @@ def test_param_list_get_set_describe_dump_load_round_trip(vehicle, tmp_path):
     assert (code, out.strip()) == (0, 'Set parameter successful'), err
     wait_log(v, 'depth_controller', r'loop reconfigured \(omega_c=0\.35\)')
 
-    # refused: NaN, a non-positive gain and a string other than auto by the node's own check,
-    # a value outside the declared range by rclpy; the value stays 0.35 (dump)
-    for value, reason in (('nan', 'nan is not finite'), ('-1', 'must be a finite number > 0'),
+    # refused: NaN, an integer outside the gain's range and a string other than auto by the
+    # node's own check, a double outside the declared range by rclpy; the value stays 0.35 (dump)
+    for value, reason in (('nan', 'Parameter omega_c out of range Min: 0.001, Max: 100.0, '
+                                  'value: nan'),
+                          ('-1', 'omega_c: -1 is outside the allowed range [0.001, 100] rad/s'),
+                          ('150.0', 'Parameter omega_c out of range Min: 0.001, Max: 100.0'),
                           ('abc', "omega_c: expected auto or a finite number [rad/s], got 'abc'")):
         code, out, err = v.auv('param', 'set', CTL, 'omega_c', value)
         assert code == 1 and err.startswith('Setting parameter failed: ') and reason in err, \
@@ -107,6 +110,10 @@ def test_param_list_get_set_describe_dump_load_round_trip(vehicle, tmp_path):
         'Parameter name: max_depth', '  Type: double',
         '  Description: deepest accepted depth setpoint [m]', '  Constraints:',
         '    Min value: 0.0', '    Max value: 100.0']
+    # a gain that is auto or a number carries its range too (issue 12: the gains had none)
+    code, out, err = v.auv('param', 'describe', CTL, 'omega_c')
+    assert code == 0 and out.splitlines()[-2:] == ['    Min value: 0.001',
+                                                   '    Max value: 100.0'], (out, err)
 
     code, out, err = v.auv('param', 'dump', CTL)
     assert code == 0, err
@@ -132,6 +139,15 @@ def test_param_list_get_set_describe_dump_load_round_trip(vehicle, tmp_path):
     f.write_text(yaml.safe_dump({'/**': {'ros__parameters': {'omega_c': 9.0}}}))
     code, out, err = v.auv('param', 'load', CTL, str(f))
     assert code == 1 and 'Set parameter omega_c failed: ' in err and 'omega_o' in err, err
+    # a typo in the node's own section is named with the file's line, and the rest loads
+    f.write_text(f'{CTL}:\n  ros__parameters:\n    omega_c: 0.3\n    omega_cc: 0.3\n')
+    code, out, err = v.auv('param', 'load', CTL, str(f))
+    assert code == 1 and 'Set parameter omega_c successful' in out, (out, err)
+    assert (f'Set parameter omega_cc failed: not declared on {CTL} (did you mean omega_c?) '
+            f'({f}:4)') in err, err
+    f.write_text('just text\n')
+    code, out, err = v.auv('param', 'load', CTL, str(f))
+    assert code == 1 and f'{f}: not a ROS parameter file' in err, err
 
 
 def test_param_unknown_node_and_parameter(vehicle):

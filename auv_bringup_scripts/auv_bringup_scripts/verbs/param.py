@@ -30,10 +30,9 @@ import math
 import re
 import sys
 
-from auv_bringup_scripts.argtypes import positive_float
+from auv_bringup_scripts.argtypes import did_you_mean, positive_float
 from auv_bringup_scripts.introspect import call_service, CliError, CliNode, full_node_name, \
     in_namespace, node_names, run_verb, subcommands, wait_for_node
-from auv_msgs_py.param_table import flatten
 
 DESCRIPTION = "List, get, set, describe, dump and load a running node's parameters (like ros2 " \
               'param).'
@@ -182,44 +181,6 @@ def dump_text(full_name, values):
     return yaml.safe_dump({full_name: {'ros__parameters': tree}}, default_flow_style=False)
 
 
-def _key_matches(key, full_name):
-    """
-    Whether a parameter-file node key (``/**``, ``/*/plant``, ``plant``, ``/auv1/plant``)
-    names ``full_name``.
-    """
-    key = key if key.startswith('/') else '/' + key
-    rx = ''.join('.*' if tok == '**' else '[^/]*' if tok == '*' else re.escape(tok)
-                 for tok in re.split(r'(\*\*|\*)', key))
-    return re.fullmatch(rx, full_name) is not None
-
-
-def parameters_from_file(data, full_name, use_wildcard=True):
-    """
-    ``{name: value}`` for ``full_name`` from a parsed parameter file (``ros__parameters``
-    layout); wildcard sections first, the node's own section overrides them. ``ValueError`` for
-    a file that is not a parameter file or has nothing for this node.
-    """
-    if not isinstance(data, dict):
-        raise ValueError('not a ROS parameter file (expected "/<node>: ros__parameters: ...")')
-    wild = [k for k in data if '*' in str(k)]
-    own = [k for k in data if '*' not in str(k)]
-    out = {}
-    used = []
-    for key in (wild if use_wildcard else []) + own:
-        if not _key_matches(str(key), full_name):
-            continue
-        section = data[key]
-        if not isinstance(section, dict) or not isinstance(section.get('ros__parameters'), dict):
-            raise ValueError(f'section {key!r} is not a ROS parameter section (expected '
-                             f'"{key}: ros__parameters: ...")')
-        out.update(flatten(section['ros__parameters']))
-        used.append(key)
-    if not used:
-        raise ValueError(f'no section for {full_name} (sections: '
-                         f'{", ".join(map(str, data)) or "none"})')
-    return out
-
-
 # ------------------------------------------------------------------------------ rclpy shell
 
 def _target(node, args):
@@ -342,19 +303,18 @@ def _same(a, b):
 
 
 def cmd_load(node, args):
-    import yaml
+    from auv_bringup_scripts.param_check import (node_parameters, ParameterFileError,
+                                                 read_parameter_file)
     try:
-        with open(args.parameter_file) as f:
-            data = yaml.safe_load(f)
-    except OSError as exc:
-        raise CliError(f'cannot read {args.parameter_file}: {exc.strerror}') from None
-    except yaml.YAMLError as exc:
-        raise CliError(f'{args.parameter_file} is not valid YAML: {exc}') from None
+        data = read_parameter_file(args.parameter_file)
+    except ParameterFileError as exc:
+        raise CliError(str(exc)) from None
     full = _target(node, args)
-    try:
-        wanted = parameters_from_file(data, full, use_wildcard=not args.no_use_wildcard)
-    except ValueError as exc:
-        raise CliError(f'{args.parameter_file}: {exc}') from None
+    located = node_parameters(data, full, use_wildcard=not args.no_use_wildcard)
+    if not located:
+        raise CliError(f'{args.parameter_file}: no section for {full} (sections: '
+                       f'{", ".join(map(str, data))})')
+    wanted = {name: value for name, (value, _) in located.items()}
     client = _client(node, full)
     declared = set(_list_names(node, client, full))
     known = [n for n in wanted if n in declared]
@@ -364,7 +324,9 @@ def cmd_load(node, args):
     msgs = []
     for name, value in wanted.items():
         if name not in declared:
-            print(f'Set parameter {name} failed: not declared on {full}', file=sys.stderr)
+            print(f'Set parameter {name} failed: not declared on {full}'
+                  f'{did_you_mean(name, declared)} ({args.parameter_file}:{located[name][1]})',
+                  file=sys.stderr)
             failed += 1
             continue
         value = coerce(value, descs[name].type, dynamic=descs[name].dynamic_typing)

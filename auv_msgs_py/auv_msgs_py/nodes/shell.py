@@ -46,14 +46,16 @@ def declare(node, name, default, description, low=None, high=None, read_only=Fal
     Declare ``name`` on ``node`` with a full descriptor and return its current value.
 
     ``low``/``high`` give an inclusive range for numeric parameters (``math.inf`` for an open
-    side). Strings may list their choices in the description.
+    side), also for an auto-or-number parameter (``dynamic_typing``), whose double values rclpy
+    then holds to it (the node's own check covers an integer). Strings may list their choices in
+    the description.
     """
     desc = ParameterDescriptor(name=name, description=description, read_only=read_only,
                                dynamic_typing=dynamic_typing)
     _coerce_integer_override(node, name, default)
     if isinstance(default, bool):
         pass
-    elif isinstance(default, float) and (low is not None or high is not None):
+    elif (isinstance(default, float) or dynamic_typing) and (low is not None or high is not None):
         lo = -1e308 if low is None or low == -math.inf else float(low)
         hi = 1e308 if high is None or high == math.inf else float(high)
         desc.floating_point_range = [FloatingPointRange(from_value=lo, to_value=hi, step=0.0)]

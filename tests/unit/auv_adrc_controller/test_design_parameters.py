@@ -2,17 +2,20 @@
 
 ``auto`` resolves as the 0.0 sentinel did (the family's tuned default at u0 = 1.5 m/s, else the
 value derived from the decoupled model at u0); an explicit number is used as given, 0 included;
-anything else is refused with the parameter's name. Each loop reports the value in effect and
+anything else, and a number outside the parameter's range (a typo, a sign error), is refused
+with the parameter's name. Each loop reports the value in effect and
 where it came from (``in_effect``), as the node's /diagnostics and log do.
 """
 import math
 
+from hypothesis import given, settings, strategies as st
 import pytest
 
 from auv_adrc_controller.loops import default_design
 from auv_adrc_controller.nodes.loop_base import describe
-from auv_adrc_controller.runtime import build_loop, in_effect, loop_parameters, tuned_overrides
-from auv_msgs_py.param_table import flatten
+from auv_adrc_controller.runtime import (build_loop, DESIGN_RANGES, FAMILIES, in_effect,
+                                         loop_parameters, tuned_overrides)
+from auv_msgs_py.param_table import check_value, flatten
 
 
 def test_auto_takes_the_tuned_value_else_the_derived_one():
@@ -74,3 +77,50 @@ def test_describe_groups_the_values_in_effect_by_source():
         shown = 'none' if value is None else f'{value:.6g}'
         section = text[text.index(f'{src}: '):]
         assert f'{name}={shown}' in section.split(';')[0], (name, text)
+
+
+# ---- ranges (issue 12: "today the gains have none") -------------------------------------------
+def test_every_design_parameter_has_a_unit_and_a_range_on_its_declaration():
+    for kind in ('speed', 'depth', 'heading'):
+        rows = {row[0]: row for row in loop_parameters(kind) if row[1] == 'auto'}
+        assert set(rows) == set(DESIGN_RANGES[kind]), kind     # no row without a range
+        for name, (unit, low, high) in DESIGN_RANGES[kind].items():
+            assert rows[name][3:5] == (low, high) and low < high
+            assert rows[name][2].startswith(f'{name} [{unit}]: ')
+            assert f'or a number in [{low:g}, {high:g}]' in rows[name][2]
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(0.3, 2.5))
+def test_the_derived_and_the_tuned_values_are_inside_their_ranges(u0):
+    """The ranges refuse typos and sign errors, never a value the project itself derives."""
+    for kind in ('speed', 'depth', 'heading'):
+        for key, value in flatten(default_design(kind, u0)).items():
+            if key in DESIGN_RANGES[kind] and isinstance(value, float):
+                _, low, high = DESIGN_RANGES[kind][key]
+                assert low <= value <= high, (kind, key, u0, value)
+        for family in FAMILIES:
+            for key, value in tuned_overrides(family, kind).items():
+                if key in DESIGN_RANGES[kind]:
+                    _, low, high = DESIGN_RANGES[kind][key]
+                    assert low <= value <= high, (family, kind, key, value)
+
+
+@pytest.mark.parametrize('kind, name, value, message', [
+    ('depth', 'omega_c', 150.0, 'omega_c: 150 is outside the allowed range [0.001, 100] rad/s'),
+    ('depth', 'omega_o_pitch', 0.0, 'omega_o_pitch: 0 is outside the allowed range [0.001, 100] '
+     'rad/s'),
+    ('heading', 'b0', 1.59, 'b0: 1.59 is outside the allowed range [-100, -1e-06] '
+     '(rad/s^2)/rad'),                                    # the sign of the rudder's effect
+    ('depth', 'u_max', 2.0, 'u_max: 2 is outside the allowed range [0.001, 1.5708] rad'),
+    ('speed', 'b0', -0.0015, 'b0: -0.0015 is outside the allowed range [1e-06, 1] '
+     '(m/s^2)/(rad/s)'),
+    ('depth', 'pid.kd_theta', -1, 'pid.kd_theta: -1 is outside the allowed range [0, 1000] s'),
+])
+def test_a_number_outside_its_range_is_refused_by_the_node_and_the_command_line(
+        kind, name, value, message):
+    with pytest.raises(ValueError) as err:          # the node's check (build_loop)
+        build_loop(kind, {name: value})
+    assert str(err.value) == message
+    row = next(r for r in loop_parameters(kind) if r[0] == name)
+    assert f'{name}: {check_value(row, value)[1]}' == message   # --set, --dry-run, scenarios

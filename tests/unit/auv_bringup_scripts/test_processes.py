@@ -149,7 +149,7 @@ def test_params_files_resolve_share_dirs_and_relative_paths(tmp_path):
     err = errors_of(text.replace('optional: true', 'optional: false'), tmp_path=tmp_path)
     assert err.errors[0][:2] == (7, 'nodes.n.params_files[1]') and 'not found' in str(err)
     err = errors_of(text.replace('- p.yaml', '- not_ros.yaml'), tmp_path=tmp_path)
-    assert 'not a ROS parameter file' in str(err) and err.errors[0][0] == 6
+    assert 'not_ros.yaml:1: a: not a ROS parameter section' in str(err) and err.errors[0][0] == 6
 
 
 @pytest.mark.parametrize('text, line, key, words', [
@@ -334,7 +334,11 @@ nodes:
      '--set depth_controller.omega_cc: not a parameter of depth_controller (did you mean '
      'omega_c?)'),
     ([('depth_controller', 'omega_c', 'nan')], '--set depth_controller.omega_c: nan is not finite'),
-    ([('depth_controller', 'omega_c', -1.0)], 'omega_c must be a finite number > 0'),
+    ([('depth_controller', 'omega_c', -1.0)],
+     '--set depth_controller.omega_c: -1 is outside the allowed range [0.001, 100] rad/s'),
+    ([('depth_controller', 'b0_pitch', 1.6)],    # the stern plane's effect has the other sign
+     '--set depth_controller.b0_pitch: 1.6 is outside the allowed range [-100, -1e-06] '
+     '(rad/s^2)/rad'),
     ([('depth_controller', 'td', 'bogus')], 'td must be one of'),
     ([('plant', 'dt', 1)], '--set plant.dt: 1 is outside the allowed range [0.0001, 0.05] s'),
     ([('plant', 'lockstep', 'yes please')], 'must be true or false'),
@@ -343,7 +347,7 @@ nodes:
     ([('depth_controller', 'omega_c', 'fast')],
      "--set depth_controller.omega_c: expected auto or a finite number [rad/s], got 'fast'"),
     ([('depth_controller', 'pid.kd_theta', True)],
-     '--set depth_controller.pid.kd_theta: expected auto or a finite number [SI], got True'),
+     '--set depth_controller.pid.kd_theta: expected auto or a finite number [s], got True'),
 ])
 def test_set_is_checked_against_the_declared_parameters(overrides, words):
     assert words in str(errors_of(VEHICLE, overrides=overrides))
@@ -421,3 +425,38 @@ def test_container_arguments_are_split_per_node():
     for bad in ([], ['--node'], ['x'], ['--node', 'pkg/nope']):
         with pytest.raises(ValueError):
             split_groups(bad)
+
+
+def test_parameter_files_are_checked_with_their_lines(tmp_path):
+    """A typo or a bad value in a node's parameter file names the file and its line (issue 12)."""
+    (tmp_path / 'ctl.yaml').write_text(
+        '/**:\n  ros__parameters:\n    use_sim_time: false\n    publish_rate: 50.0\n'
+        '/auv2/depth_controller:\n  ros__parameters:\n    pid:\n      kd_thta: 1.0\n'
+        '/elsewhere/depth_controller:\n  ros__parameters:\n    bogus: 1\n'
+        '/*/depth_controller:\n  ros__parameters:\n    omega_o_pitch: 0.0\n')
+    text = '''\
+    nodes:
+      depth_controller:
+        package: auv_adrc_controller
+        executable: depth_controller
+        params_files: [ctl.yaml]
+    '''
+    err = errors_of(text, tmp_path=tmp_path, vehicles=2)
+    f = tmp_path / 'ctl.yaml'
+    assert [e[:2] for e in err.errors] == [(5, 'nodes.depth_controller.params_files[0]')] * 2
+    # /** may hold other nodes' parameters (publish_rate is the plant's); /elsewhere is not
+    # this system's; the namespaced and the one-token wildcard sections are
+    assert str(err).splitlines() == [
+        f'{tmp_path}/system.yaml:5: nodes.depth_controller.params_files[0]: {f}:8: '
+        'pid.kd_thta: not a parameter of /auv2/depth_controller (did you mean pid.kd_theta?)',
+        f'{tmp_path}/system.yaml:5: nodes.depth_controller.params_files[0]: {f}:14: '
+        'omega_o_pitch: 0 is outside the allowed range [0.001, 100] rad/s']
+    # one vehicle (/depth_controller): only the /** section applies, and it is fine
+    (f.with_name('one.yaml')).write_text(f.read_text().replace('/*/depth_controller', '/x/y'))
+    (spec,) = specs_of(text.replace('ctl.yaml', 'one.yaml'), tmp_path)
+    assert spec.params_files == (str(tmp_path / 'one.yaml'),)
+    # a value the loop refuses in combination names the file's line too
+    f.write_text('depth_controller:\n  ros__parameters:\n    omega_c: 3.0\n    omega_o: 2.0\n')
+    err = errors_of(text, tmp_path=tmp_path)
+    assert str(err) == (f'{tmp_path}/system.yaml:5: nodes.depth_controller.params_files[0]: '
+                        f'{f}:4: omega_o: omega_o (2.0) must exceed omega_c (3.0)')

@@ -8,7 +8,7 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterValue
 from std_msgs.msg import Float64, UInt8
 
-from auv_bringup_scripts import cli, msgtypes
+from auv_bringup_scripts import cli, msgtypes, param_check
 from auv_bringup_scripts.verbs import param, topic
 
 
@@ -107,28 +107,43 @@ def test_get_and_describe_print_like_ros2_param():
         '    Read only: true', '    Min value: 0.0001', '    Max value: 0.05']
 
 
-def test_dump_text_loads_back_with_nesting_and_wildcards():
+def _loaded(tmp_path, text, full_name, use_wildcard=True):
+    """What ``auv param load`` takes from a file holding ``text``: {name: (value, line)}."""
+    f = tmp_path / 'params.yaml'
+    f.write_text(text)
+    return param_check.node_parameters(param_check.read_parameter_file(str(f)), full_name,
+                                       use_wildcard)
+
+
+def test_dump_text_loads_back_with_nesting_wildcards_and_lines(tmp_path):
     values = {'omega_c': 0.35, 'pid.kp_theta': 2.0, 'pid.tz': 5.0, 'controller': 'adrc'}
     text = param.dump_text('/auv1/depth_controller', values)
     assert text.startswith('/auv1/depth_controller:\n  ros__parameters:\n    controller: adrc\n')
     assert '    pid:\n      kp_theta: 2.0\n      tz: 5.0\n' in text
-    data = yaml.safe_load(text)
-    assert param.parameters_from_file(data, '/auv1/depth_controller') == values
+    got = _loaded(tmp_path, text, '/auv1/depth_controller')
+    assert {k: v for k, (v, _) in got.items()} == values
+    # every value knows its line, nested ones included (errors say file:line)
+    assert got['controller'][1] == 3 and got['pid.tz'][1] == text.splitlines().index(
+        '      tz: 5.0') + 1
     # a gain left at auto dumps as the plain string and loads back as it
     auto = param.dump_text('/d', {'omega_c': 'auto', 'pid.kd_theta': 0.0})
     assert '    omega_c: auto\n' in auto
-    assert param.parameters_from_file(yaml.safe_load(auto), '/d') == {'omega_c': 'auto',
-                                                                       'pid.kd_theta': 0.0}
+    assert {k: v for k, (v, _) in _loaded(tmp_path, auto, '/d').items()} == {
+        'omega_c': 'auto', 'pid.kd_theta': 0.0}
+    data = yaml.safe_load(text)
     data['/**'] = {'ros__parameters': {'omega_c': 9.0, 'state_timeout': 1.0}}
-    data['/*/depth_controller'] = {'ros__parameters': {'u0': 1.0}}
-    got = param.parameters_from_file(data, '/auv1/depth_controller')
-    assert got['omega_c'] == 0.35 and got['state_timeout'] == 1.0 and got['u0'] == 1.0
-    assert 'state_timeout' not in param.parameters_from_file(data, '/auv1/depth_controller',
-                                                             use_wildcard=False)
-    with pytest.raises(ValueError, match='no section for /plant'):
-        param.parameters_from_file(data, '/plant', use_wildcard=False)
-    with pytest.raises(ValueError, match='not a ROS parameter section'):
-        param.parameters_from_file({'plant': {'dt': 1}}, '/plant')
+    data['/*/depth_controller'] = {'ros__parameters': {'u0': 1.0, 'max_depth': 1e2}}
+    both = yaml.safe_dump(data).replace('100.0', '1e2')     # rcl reads 1e2 as a double
+    got = _loaded(tmp_path, both, '/auv1/depth_controller')
+    assert got['omega_c'][0] == 0.35 and got['state_timeout'][0] == 1.0 and got['u0'][0] == 1.0
+    assert got['max_depth'][0] == 100.0
+    assert 'state_timeout' not in _loaded(tmp_path, both, '/auv1/depth_controller',
+                                          use_wildcard=False)
+    assert _loaded(tmp_path, both, '/plant', use_wildcard=False) == {}
+    with pytest.raises(param_check.ParameterFileError, match='not a ROS parameter section'):
+        _loaded(tmp_path, 'plant:\n  dt: 1\n', '/plant')
+    with pytest.raises(param_check.ParameterFileError, match=r'params.yaml:3: invalid YAML'):
+        _loaded(tmp_path, 'plant:\n  ros__parameters: {dt: [1\n', '/plant')
 
 
 # ------------------------------------------------------------------------------ topic

@@ -33,15 +33,22 @@ def test_check_value_takes_auto_or_a_number_for_an_auto_row():
     assert check_value(ranged, 'auto') == ('auto', None)
 
 
-@given(st.one_of(st.floats(), st.integers(), st.booleans(), st.none(), st.text(max_size=8),
+@given(st.one_of(st.floats(), st.integers(), st.integers(min_value=2**1023, max_value=2**1100),
+                 st.booleans(), st.none(), st.text(max_size=8),
                  st.lists(st.floats(), max_size=2)))
 def test_auto_or_number_accepts_exactly_auto_and_finite_numbers(value):
     held, problem = auto_or_number(value)
-    ok = value == 'auto' or (isinstance(value, (int, float)) and not isinstance(value, bool)
-                             and math.isfinite(value))
+    number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    try:  # an integer beyond the doubles (10**400) reads as infinity, as rcl reads -p x:=1e400
+        double = float(value) if number else math.nan
+    except OverflowError:
+        double = math.inf
+    ok = value == 'auto' or (number and math.isfinite(double))
     assert (problem is None) == ok, (value, problem)
-    if ok and value != 'auto':
-        assert isinstance(held, float) and held == value
+    if ok and value != 'auto':  # held as the double nearest (an int beyond 2**53 rounds)
+        assert isinstance(held, float) and held == double
+    if number and not ok:
+        assert problem.endswith(' is not finite (expected auto or a finite number)')
     # the command line's check (check_value) and the node's (auto_or_number) agree on values
     # that are not text
     if not isinstance(value, str):
