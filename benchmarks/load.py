@@ -75,7 +75,7 @@ def recorded_odom_stamps(bag, namespaces):
     from nav_msgs.msg import Odometry
     from rclpy.serialization import deserialize_message
 
-    from auv_bringup_scripts.mcap_io import iter_messages
+    from auv_bringup_scripts.bag.reader import iter_messages
     from auv_msgs_py import topics
     names = {f'{ns.rstrip("/")}/{topics.ODOM}': ns for ns in namespaces}
     out = {ns: set() for ns in namespaces}

@@ -11,8 +11,8 @@
    divided by the traffic duration (100 = one core). ``executor`` is the executor the recorder
    reports it ran (``--executor`` asks for one; the recorder falls back to the single-threaded
    one when the events executor is unavailable), ``executor_requested`` what was asked.
-2. Ceiling: the same Odometry bytes written in-process through ``mcap_io.BagWriter`` and through the
-   bare ``mcap.writer.Writer`` (no DDS), msgs/s.
+2. Ceiling: the same Odometry bytes written in-process through ``bag.writer.BagWriter`` and
+   through the bare ``mcap.writer.Writer`` (no DDS), msgs/s.
 3. Replay timing: the first ``--replay-seconds`` of the recording are played by ``auv bag play``
    and recorded again; ``replay_timing_err_ms`` = |inter-message gap (replay) - gap (original)|
    over all consecutive message pairs per topic (end-to-end: includes DDS delivery jitter), plus
@@ -34,7 +34,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import targets as T  # noqa: E402
 from auv_bringup_scripts import recorder as recorder_mod  # noqa: E402
-from auv_bringup_scripts.mcap_io import BagWriter, iter_messages  # noqa: E402
+from auv_bringup_scripts.bag.reader import iter_messages  # noqa: E402
+from auv_bringup_scripts.bag.writer import BagWriter  # noqa: E402
 from auv_bringup_scripts.procutil import allocate_domain, isolated_env, release_domain, \
     start_process, stop_process  # noqa: E402
 from auv_msgs_py import qos  # noqa: E402
@@ -141,7 +142,7 @@ def replay_timing(env, work, bag, seconds, executor):
     src = os.path.join(work, 'replay_in.mcap')
     msgs = list(iter_messages(bag))
     t_end = msgs[0].log_time + int(seconds * 1e9)
-    from auv_bringup_scripts.mcap_io import BagReader
+    from auv_bringup_scripts.bag.reader import BagReader
     summ = BagReader(bag).summary()
     with BagWriter(src, overwrite=True) as w:
         for name, ts in summ.topics.items():

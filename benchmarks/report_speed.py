@@ -46,7 +46,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     duration = 60.0 if args.quick else args.duration
     from auv_bringup_scripts import report
-    from auv_bringup_scripts.mcap_io import BagReader
+    from auv_bringup_scripts.bag.reader import BagReader
     with tempfile.TemporaryDirectory(prefix='report_speed_') as tmp:
         bag = args.bag
         sim_s = None

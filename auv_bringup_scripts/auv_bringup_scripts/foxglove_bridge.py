@@ -21,9 +21,9 @@ functions with the vehicle's messages and serves the result over Foxglove's WebS
 * every topic of the graph under its ROS name (``/odom``, ``/auv1/actuators/state``, ...) as a
   ``ros2msg``/``cdr`` channel: the bridge forwards the serialized bytes as they came off DDS
   (nothing decoded, nothing re-encoded), with the full concatenated ``.msg`` definition the MCAP
-  writer stores (:func:`auv_bringup_scripts.mcap_io.message_definition`). Foxglove decodes them
-  natively, so the plot panels address the same fields with the same message paths live and in a
-  recorded ``.mcap`` file: one layout serves both;
+  writer stores (:func:`auv_bringup_scripts.bag.definitions.message_definition`). Foxglove
+  decodes them natively, so the plot panels address the same fields with the same message paths
+  live and in a recorded ``.mcap`` file: one layout serves both;
 * ``/foxglove/transforms`` (``foxglove.FrameTransforms``): ``world_enu -> world_ned`` (a fixed
   rotation, so the 3D panel shows depth downwards) and ``world_ned -> <ns>/base_link_frd`` per
   vehicle, from its ``odom`` (pose in ``world_ned``, quaternion rotating ``base_link_frd`` into
@@ -327,7 +327,7 @@ def ros2msg_schema(type_name):
     MCAP writer stores (``ros2msg``, dependencies concatenated; ``ros2idl`` if only the .idl is
     installed); ``None`` if the type is not installed (the bridge skips such a topic).
     """
-    from auv_bringup_scripts.mcap_io import message_definition
+    from auv_bringup_scripts.bag.definitions import message_definition
     encoding, data = message_definition(type_name)
     return (encoding, data) if encoding else None
 

@@ -369,7 +369,8 @@ class Orchestrator:
 
     def _recording_lost(self, child, code, uptime):
         """Remember, for the end of the run, what a recorder that did not end cleanly lost."""
-        from auv_bringup_scripts.mcap_io import BagError, BagReader
+        from auv_bringup_scripts.bag.errors import BagError
+        from auv_bringup_scripts.bag.reader import BagReader
         out = record_output(child.spec)
         try:
             state = ('is truncated: run auv bag repair ' + out if not BagReader(out).complete

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 """
-The MCAP recorder: raw subscriptions written through :mod:`auv_bringup_scripts.mcap_io`.
+The MCAP recorder: raw subscriptions written through :mod:`auv_bringup_scripts.bag`.
 
 Functional core (topic selection, QoS matching, options) is pure and lives here; the rclpy shell,
 :class:`auv_bringup_scripts.nodes.recorder.RecorderNode` and the process-level driver

@@ -31,8 +31,9 @@ import re
 from typing import Dict, Optional
 
 from auv_adrc_controller import metrics as M
-from auv_bringup_scripts import cdr
-from auv_bringup_scripts.mcap_io import BagError, BagReader
+from auv_bringup_scripts.bag import cdr
+from auv_bringup_scripts.bag.errors import BagError
+from auv_bringup_scripts.bag.reader import BagReader
 from auv_msgs_py import frames, topics
 from auv_msgs_py.loops import REGISTRY
 
@@ -135,8 +136,8 @@ def _kind(key):
 
 def _decode_arrays(kind, arrays):
     """
-    The fields of every message of a :class:`~auv_bringup_scripts.mcap_io.MessageArrays`
-    piece, read at once (:mod:`auv_bringup_scripts.cdr`'s vectorised readers); the stamp is
+    The fields of every message of a :class:`~auv_bringup_scripts.bag.reader.MessageArrays`
+    piece, read at once (:mod:`auv_bringup_scripts.bag.cdr`'s vectorised readers); the stamp is
     None for unstamped types.
     """
     if kind == 'odometry':
@@ -292,12 +293,12 @@ def load_run(path, namespace=None, reader=None, reference=False):
     """
     Read the series the report needs. Raises :class:`ReportError` if ground truth is absent.
 
-    Only the fields used are read, straight from the CDR bytes (:mod:`auv_bringup_scripts.cdr`),
-    every message of a chunk at once with numpy (:meth:`BagReader.message_arrays`): a 10-minute
-    bag loads in about a second. ``reader``: a :class:`BagReader` of ``path`` already
-    opened (its summary is then not read twice). ``reference=True`` reads message by message
-    instead (:func:`_read_series_reference`): the same :class:`RunData`, slowly; the tests
-    check the two agree.
+    Only the fields used are read, straight from the CDR bytes
+    (:mod:`auv_bringup_scripts.bag.cdr`), every message of a chunk at once with numpy
+    (:meth:`BagReader.message_arrays`): a 10-minute bag loads in about a second. ``reader``: a
+    :class:`BagReader` of ``path`` already opened (its summary is then not read twice).
+    ``reference=True`` reads message by message instead (:func:`_read_series_reference`): the
+    same :class:`RunData`, slowly; the tests check the two agree.
     """
     reader = BagReader(path) if reader is None else reader
     summ = reader.summary()

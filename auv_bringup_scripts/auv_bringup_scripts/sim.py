@@ -579,7 +579,7 @@ class _Recorder:
     """
 
     def __init__(self, path, overwrite, loops, noise=None):
-        from auv_bringup_scripts.mcap_io import BagWriter
+        from auv_bringup_scripts.bag.writer import BagWriter
         self.w = BagWriter(path, overwrite=overwrite)
         self.loops = loops
         self.pose_cov, self.twist_cov = noise.covariance() if noise is not None else (None, None)

@@ -120,7 +120,8 @@ def write_issue11_files(d, valid_mcap):
     """The files of issue 11 part 3: damaged MCAPs, mixed time bases, careless YAML."""
     from mcap.reader import make_reader
 
-    from auv_bringup_scripts.mcap_io import BagReader, BagWriter
+    from auv_bringup_scripts.bag.reader import BagReader
+    from auv_bringup_scripts.bag.writer import BagWriter
     texts = {
         'scn_heading_rad': 'scenario:\n  duration: 5\n  setpoints:\n    - {t: 0, heading: 180.0}\n',
         'scn_depth_1e9': 'scenario:\n  duration: 5\n  setpoints:\n    - {t: 0, depth: 1e9}\n',
@@ -1001,7 +1002,7 @@ def test_bad_input_catalogue(procs, ros_domain, tmp_path):
     if 'NOT WRITTEN' in rec_log or not re.search(r'/odom\s+received\s+(\d+)\s+written\s+\1',
                                                  rec_log):
         failures.append('recorder lost messages:\n' + rec_log[-1500:])
-    from auv_bringup_scripts.mcap_io import BagReader
+    from auv_bringup_scripts.bag.reader import BagReader
     stamps = [m.log_time for m in BagReader(rec_path).messages(topics=['/odom'])]
     gaps = [(b - a) * 1e-9 for a, b in zip(stamps, stamps[1:])]
     if len(stamps) < 100 or max(gaps) > 0.5:

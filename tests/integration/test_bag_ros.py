@@ -13,7 +13,9 @@ import time
 
 import pytest
 
-from auv_bringup_scripts.mcap_io import BagReader, BagWriter, iter_messages, salvage
+from auv_bringup_scripts.bag.reader import BagReader, iter_messages
+from auv_bringup_scripts.bag.repair import salvage
+from auv_bringup_scripts.bag.writer import BagWriter
 from tests.support.probe import wait_for
 from tests.support.bagcheck import check_with_rosbags
 
@@ -48,7 +50,7 @@ def check_independent_readers(path, expected_counts=None):
 def recorded(path, prefix):
     """Messages on topics under ``prefix`` in the file a recorder is still writing (its closed
     chunks: one at least every second), 0 while it is not readable yet."""
-    from auv_bringup_scripts.mcap_io import BagError
+    from auv_bringup_scripts.bag.errors import BagError
     try:
         topics = BagReader(path).summary().topics
     except (BagError, OSError, ValueError):

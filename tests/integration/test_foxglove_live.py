@@ -219,7 +219,7 @@ def test_live_view_serves_channels_rates_and_survives_a_bad_client(procs):
 
 
 def test_bag_play_serves_the_replay_to_foxglove_one_frame_per_vehicle(procs, tmp_path):
-    from auv_bringup_scripts.mcap_io import BagWriter
+    from auv_bringup_scripts.bag.writer import BagWriter
     from auv_msgs_py import convert
     bag = str(tmp_path / 'run.mcap')
     t0 = 1_700_000_000_000_000_000

@@ -32,7 +32,7 @@ SHELLS = {
 #: Modules that import rclpy but should not (issue 12, "Core and shell"); each entry must still
 #: import rclpy (the test below fails on a stale entry), so the list only shrinks.
 KNOWN_VIOLATIONS = {
-    'auv_bringup_scripts.cdr':
+    'auv_bringup_scripts.bag.cdr':
         'serialize_message repairs rclpy.serialization output for the bag writer (lazy import)',
 }
 

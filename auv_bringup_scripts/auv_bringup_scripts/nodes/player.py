@@ -123,7 +123,8 @@ def _bar(done_s, total_s, rate, width=30):
 
 def play(config, ros_args=(), err=None):
     """Replay ``config.path``. Returns 0 (done or Ctrl-C), 1 (runtime failure)."""
-    from auv_bringup_scripts.mcap_io import BagError, BagReader
+    from auv_bringup_scripts.bag.errors import BagError
+    from auv_bringup_scripts.bag.reader import BagReader
     err = err or sys.stderr
     try:
         reader = BagReader(config.path)

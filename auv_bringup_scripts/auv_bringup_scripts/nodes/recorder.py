@@ -21,7 +21,7 @@ Same options as ``auv bag record``; ROS arguments follow ``--ros-args`` (``-r __
 
 The rclpy shell of :mod:`auv_bringup_scripts.recorder` (whose pure core selects the topics and
 matches their QoS): :class:`RecorderNode` subscribes raw and writes through
-:mod:`auv_bringup_scripts.mcap_io`; :func:`run` is the process-level driver.
+:mod:`auv_bringup_scripts.bag`; :func:`run` is the process-level driver.
 """
 import argparse
 import importlib
@@ -69,7 +69,7 @@ class RecorderNode(Node):
         self.discover()
 
     def discover(self):
-        from auv_bringup_scripts.mcap_io import BagError
+        from auv_bringup_scripts.bag.errors import BagError
         if self.error:
             return
         avail = dict(self.get_topic_names_and_types())
@@ -94,7 +94,7 @@ class RecorderNode(Node):
             hashes = {str(p.topic_type_hash) for p in pubs}
             thash = hashes.pop() if len(hashes) == 1 else ''
             if not thash.startswith('RIHS01_') or set(thash[7:]) == {'0'}:
-                thash = None  # let mcap_io read the installed .json
+                thash = None  # let the bag writer read the installed .json
             try:
                 self.writer.add_topic(name, type_name, qos_specs=offered_specs(name, policies),
                                       topic_type_hash=thash)
@@ -114,7 +114,7 @@ class RecorderNode(Node):
                 print(f'recorder: subscribed to {name} [{type_name}] ({rel}, {dur})', flush=True)
 
     def _callback(self, st):
-        from auv_bringup_scripts.mcap_io import BagError
+        from auv_bringup_scripts.bag.errors import BagError
         write = self.writer.write
         name = st.name
         sim_time = self.get_parameter('use_sim_time').value
@@ -159,7 +159,7 @@ class RecorderNode(Node):
         return on_message_info
 
     def flush_tick(self):
-        from auv_bringup_scripts.mcap_io import BagError
+        from auv_bringup_scripts.bag.errors import BagError
         if self.error:
             return
         try:
@@ -187,7 +187,8 @@ def run(config, ros_args=(), out=None, stop=None, restore=None):
         restore = {sig: signal.signal(sig, lambda signum, _frame: stop.set(signum))
                    for sig in (signal.SIGINT, signal.SIGTERM)}
     old = restore or {}
-    from auv_bringup_scripts.mcap_io import BagError, BagWriter
+    from auv_bringup_scripts.bag.errors import BagError
+    from auv_bringup_scripts.bag.writer import BagWriter
     try:
         writer = BagWriter(config.output, overwrite=config.overwrite,
                            chunk_flush_s=config.chunk_flush_s, compression=config.compression,

@@ -52,7 +52,7 @@ def main(argv=None):
 
     import rclpy
     from nav_msgs.msg import Odometry
-    from auv_bringup_scripts.cdr import serialize_message
+    from auv_bringup_scripts.bag.cdr import serialize_message
     from rclpy.signals import SignalHandlerOptions
     from std_msgs.msg import Float64
 

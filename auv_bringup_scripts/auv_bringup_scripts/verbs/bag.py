@@ -155,7 +155,7 @@ def damage_message(verb, s, consequence):
 
 
 def format_info(s):
-    """The text of ``auv bag info`` for a :class:`~auv_bringup_scripts.mcap_io.BagSummary`."""
+    """The text of ``auv bag info`` for a :class:`~auv_bringup_scripts.bag.reader.BagSummary`."""
     lines = [
         f'Files:             {s.path}',
         f'Bag size:          {_size(s.size)}',
@@ -181,7 +181,8 @@ def format_info(s):
 
 
 def info(path):
-    from auv_bringup_scripts.mcap_io import BagError, BagReader
+    from auv_bringup_scripts.bag.errors import BagError
+    from auv_bringup_scripts.bag.reader import BagReader
     try:
         s = BagReader(path).summary()
     except BagError as exc:
@@ -200,7 +201,8 @@ def info(path):
 
 
 def repair(path, output, overwrite):
-    from auv_bringup_scripts.mcap_io import BagError, salvage
+    from auv_bringup_scripts.bag.errors import BagError
+    from auv_bringup_scripts.bag.repair import salvage
     if os.path.abspath(path) == os.path.abspath(output):
         print('auv bag repair: output must differ from the input', file=sys.stderr)
         return 2

@@ -66,7 +66,8 @@ def _load(path, ns):
     message (str) for the user.
     """
     from auv_bringup_scripts import report
-    from auv_bringup_scripts.mcap_io import BagError, BagReader
+    from auv_bringup_scripts.bag.errors import BagError
+    from auv_bringup_scripts.bag.reader import BagReader
     try:
         reader = BagReader(path)
         summary = reader.summary()

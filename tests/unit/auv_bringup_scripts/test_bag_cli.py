@@ -4,7 +4,7 @@ import os
 import pytest
 
 from auv_bringup_scripts import cli
-from auv_bringup_scripts.mcap_io import BagWriter
+from auv_bringup_scripts.bag.writer import BagWriter
 from auv_bringup_scripts.nodes import player
 
 T0 = 1_700_000_000_000_000_000

@@ -11,8 +11,11 @@ from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
-from auv_bringup_scripts import cdr, cli
-from auv_bringup_scripts.mcap_io import BagWriter, iter_messages, salvage
+from auv_bringup_scripts import cli
+from auv_bringup_scripts.bag import cdr
+from auv_bringup_scripts.bag.reader import iter_messages
+from auv_bringup_scripts.bag.repair import salvage
+from auv_bringup_scripts.bag.writer import BagWriter
 from auv_bringup_scripts.verbs import sim as sim_verb
 from auv_msgs_py import convert, topics
 from tests.support.bagcheck import check_with_rosbags

@@ -1,4 +1,4 @@
-"""mcap_io: rosbag2 conventions, independent readers (rosbags, mcap with CRCs), truncation, errors."""
+"""Bags: rosbag2 conventions, independent readers (rosbags, mcap with CRCs), truncation, errors."""
 import os
 from pathlib import Path
 
@@ -6,8 +6,11 @@ import pytest
 from mcap.reader import make_reader
 from mcap.stream_reader import StreamReader
 
-from auv_bringup_scripts import mcap_io
-from auv_bringup_scripts.mcap_io import BagError, BagReader, BagWriteError, BagWriter
+from auv_bringup_scripts.bag.definitions import _interface_file, message_definition, type_hash
+from auv_bringup_scripts.bag.errors import BagError, BagWriteError
+from auv_bringup_scripts.bag.reader import BagReader, iter_messages, MAGIC
+from auv_bringup_scripts.bag.repair import salvage
+from auv_bringup_scripts.bag.writer import BagWriter
 
 T0 = 1_700_000_000_000_000_000
 
@@ -37,10 +40,10 @@ def write_sample(path, n=500, dt_ns=10_000_000, **kw):
 
 
 def test_schema_text_follows_rosbag2_layout():
-    enc, data = mcap_io.message_definition('nav_msgs/msg/Odometry')
+    enc, data = message_definition('nav_msgs/msg/Odometry')
     assert enc == 'ros2msg'
     text = data.decode()
-    root = open(mcap_io._interface_file('nav_msgs', 'msg', 'Odometry', 'msg')).read()
+    root = open(_interface_file('nav_msgs', 'msg', 'Odometry', 'msg')).read()
     assert text.startswith(root)
     headers = [ln[5:] for ln in text.splitlines() if ln.startswith('MSG: ')]
     assert headers == ['geometry_msgs/PoseWithCovariance', 'geometry_msgs/Pose',
@@ -48,8 +51,8 @@ def test_schema_text_follows_rosbag2_layout():
                        'geometry_msgs/TwistWithCovariance', 'geometry_msgs/Twist',
                        'geometry_msgs/Vector3', 'std_msgs/Header', 'builtin_interfaces/Time']
     assert ('\n\n' + '=' * 80 + '\nMSG: geometry_msgs/PoseWithCovariance\n') in text
-    assert mcap_io.message_definition('no_such_pkg/msg/Nope') == ('', b'')
-    assert mcap_io.type_hash('nav_msgs/msg/Odometry').startswith('RIHS01_')
+    assert message_definition('no_such_pkg/msg/Nope') == ('', b'')
+    assert type_hash('nav_msgs/msg/Odometry').startswith('RIHS01_')
 
 
 def test_rosbags_reads_everything_and_hashes_match(tmp_path):
@@ -65,7 +68,7 @@ def test_rosbags_reads_everything_and_hashes_match(tmp_path):
                 assert msg.header.frame_id == 'world_ned'
         for name in ('nav_msgs/msg/Odometry', 'std_msgs/msg/Float64',
                      'diagnostic_msgs/msg/DiagnosticArray'):
-            assert r.typestore.hash_rihs01(name) == mcap_io.type_hash(name)
+            assert r.typestore.hash_rihs01(name) == type_hash(name)
         qos = {c.topic: c.ext.offered_qos_profiles for c in r.connections}
     assert counts == {'/odom': 500, '/setpoint/depth': 1, '/diagnostics': 1}
     sp = qos['/setpoint/depth'][0]
@@ -108,9 +111,9 @@ def test_bag_reader_summary_and_order(tmp_path):
     assert s.topics['/odom'].count == 500
     assert s.topics['/odom'].rate_hz == pytest.approx(100.0, rel=1e-6)
     assert s.start_ns == T0 and s.compression == ['zstd']
-    times = [m.log_time for m in mcap_io.iter_messages(p)]
+    times = [m.log_time for m in iter_messages(p)]
     assert times == sorted(times) and len(times) == 502
-    assert [m.topic for m in mcap_io.iter_messages(p, topics=['/diagnostics'])] == ['/diagnostics']
+    assert [m.topic for m in iter_messages(p, topics=['/diagnostics'])] == ['/diagnostics']
 
 
 class FakeClock:
@@ -156,7 +159,7 @@ def test_periodic_flush_bounds_loss_of_an_unfinished_file(tmp_path):
         with AnyReader([Path(p)]):
             pass
     fixed = str(tmp_path / 'fixed.mcap')
-    assert mcap_io.salvage(p, fixed)[0] == s.message_count
+    assert salvage(p, fixed)[0] == s.message_count
     from rosbags.highlevel import AnyReader
     with AnyReader([Path(fixed)]) as rr:
         assert rr.message_count == s.message_count
@@ -173,7 +176,7 @@ def test_truncated_copy_is_scanned(tmp_path):
     open(cut, 'wb').write(data[:len(data) // 2])
     s = BagReader(cut).summary()
     assert s.truncated and 0 < s.message_count < 3002
-    assert len(list(mcap_io.iter_messages(cut))) == s.message_count
+    assert len(list(iter_messages(cut))) == s.message_count
 
 
 def test_refuses_to_overwrite_and_reports_unwritable(tmp_path):
@@ -297,14 +300,14 @@ def test_salvage_of_a_damaged_file_and_of_an_unreadable_one(tmp_path):
     chunks = _chunked_sample(p)
     _flip(p, chunks[1].chunk_start_offset + chunks[1].chunk_length // 2, 8)  # CRC or zstd
     fixed = str(tmp_path / 'fixed.mcap')
-    n, s = mcap_io.salvage(p, fixed)
+    n, s = salvage(p, fixed)
     assert n == s.message_count > 0 and s.damaged
     assert BagReader(fixed).summary().message_count == n and not BagReader(fixed).summary().damaged
     # nothing readable: an error, and the existing output is not touched (not even truncated)
     before = Path(fixed).read_bytes()
     junk = tmp_path / 'junk.mcap'
-    junk.write_bytes(mcap_io.MAGIC + b'\x05' + b'\xff' * 40)
+    junk.write_bytes(MAGIC + b'\x05' + b'\xff' * 40)
     with pytest.raises(BagError, match='no readable message to copy'):
-        mcap_io.salvage(str(junk), fixed, overwrite=True)
+        salvage(str(junk), fixed, overwrite=True)
     assert Path(fixed).read_bytes() == before
     assert sorted(os.listdir(tmp_path)) == ['fixed.mcap', 'flip.mcap', 'junk.mcap']

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from auv_bringup_scripts import cli, report
-from auv_bringup_scripts.mcap_io import BagWriter
+from auv_bringup_scripts.bag.writer import BagWriter
 from auv_msgs_py import convert, frames, topics
 
 T0 = 1_700_000_000_000_000_000
@@ -252,7 +252,7 @@ def test_two_vehicle_bag_reports_every_vehicle(tmp_path, capsys):
     p = str(tmp_path / 'fleet.mcap')
     a = synth_run(str(tmp_path / 'a.mcap'), ns='/auv1', T=5.0, tau_depth=2.0)
     b = synth_run(str(tmp_path / 'b.mcap'), ns='/auv2', T=5.0, tau_depth=5.0)
-    from auv_bringup_scripts.mcap_io import BagReader, iter_messages  # noqa: F401
+    from auv_bringup_scripts.bag.reader import BagReader, iter_messages  # noqa: F401
     with BagWriter(p) as w:
         for src in (a, b):
             r = BagReader(src)

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from auv_bringup_scripts import report, sim
-from auv_bringup_scripts.mcap_io import BagReader, BagWriter
+from auv_bringup_scripts.bag.reader import BagReader
+from auv_bringup_scripts.bag.writer import BagWriter
 from auv_msgs_py import topics
 
 from .test_report import synth_run

@@ -280,7 +280,7 @@ def read_float64_multi_array(data):
 class _Batch:
     """
     Vectorised reads of the same field in many CDR payloads: payload ``i`` is
-    ``data[start[i]:end[i]]`` (:class:`auv_bringup_scripts.mcap_io.MessageArrays`). Every
+    ``data[start[i]:end[i]]`` (:class:`auv_bringup_scripts.bag.reader.MessageArrays`). Every
     position is an int64 array, one entry per payload, moved by the alignment rules of the
     per-message readers above, in each payload's own byte order. ``active`` masks say which
     payloads hold the field. A read past a payload's end marks it in ``bad`` instead of
