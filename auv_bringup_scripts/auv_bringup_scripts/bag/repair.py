@@ -49,7 +49,8 @@ def salvage(src, dst, overwrite=False):
                        f'.{os.path.basename(dst)}.{os.getpid()}.partial.mcap')
     n = 0
     try:
-        with BagWriter(tmp, overwrite=True, chunk_flush_s=1e9) as w:
+        with BagWriter(tmp, overwrite=True, chunk_flush_s=1e9,
+                       final_name=os.path.basename(dst)) as w:
             for name, ts in s.topics.items():
                 w.add_topic(name, ts.type, qos_yaml=ts.qos_yaml, topic_type_hash=ts.type_hash,
                             schema=(ts.schema_encoding, ts.schema_data))

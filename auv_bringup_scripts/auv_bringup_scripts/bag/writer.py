@@ -82,12 +82,14 @@ class BagWriter:
     (or :meth:`write_message`) and :meth:`close` (also a context manager). ``max_duration_s`` /
     ``max_size`` split the recording into ``<stem>_0.mcap``, ``<stem>_1.mcap``, ...; without them
     ``path`` itself is written. All I/O failures raise :class:`BagWriteError` with a clear message;
-    after one, the writer refuses further writes (nothing is dropped silently).
+    after one, the writer refuses further writes (nothing is dropped silently). ``final_name``:
+    the file name the rosbag2 metadata records, for a file written under a temporary name and
+    renamed when finished (default: the name written).
     """
 
     def __init__(self, path, overwrite=False, chunk_flush_s=1.0, chunk_size=768 * 1024,
                  compression='zstd', max_duration_s=None, max_size=None, library=LIBRARY,
-                 clock=time.monotonic):
+                 clock=time.monotonic, final_name=None):
         if compression not in ('zstd', 'lz4', 'none'):
             raise ValueError(f'compression must be zstd, lz4 or none, got {compression!r}')
         if max_duration_s is not None and max_duration_s <= 0:
@@ -102,6 +104,7 @@ class BagWriter:
         self.max_duration_ns = None if max_duration_s is None else int(max_duration_s * 1e9)
         self.max_size = max_size
         self.library = library
+        self.final_name = final_name
         self._clock = clock
         self._split = max_duration_s is not None or max_size is not None
         self._topics: Dict[str, _Topic] = {}
@@ -256,9 +259,13 @@ class BagWriter:
         self._last_flush = self._clock()
         self._io(self._writer.flush)
 
+    def _recorded_name(self):
+        return self.final_name if self.final_name and not self._split else os.path.basename(
+            self.path)
+
     def _finish_file(self):
         self._files_meta.append({
-            'path': os.path.basename(self.path),
+            'path': self._recorded_name(),
             'starting_time': {'nanoseconds_since_epoch': self._file_start_ns or 0},
             'duration': {'nanoseconds': (self._file_end_ns - self._file_start_ns)
                          if self._file_start_ns else 0},
@@ -303,7 +310,7 @@ class BagWriter:
             'message_count': self._file_messages,
             'topics_with_message_count': topics,
             'compression_format': '', 'compression_mode': '',
-            'relative_file_paths': [os.path.basename(self.path)],
+            'relative_file_paths': [self._recorded_name()],
             'files': [self._files_meta[-1]],
             'custom_data': {}, 'ros_distro': 'jazzy'}
         return yaml.safe_dump(meta, sort_keys=False)

@@ -3,6 +3,7 @@ import os
 from pathlib import Path
 
 import pytest
+import yaml
 from mcap.reader import make_reader
 from mcap.stream_reader import StreamReader
 
@@ -160,6 +161,12 @@ def test_periodic_flush_bounds_loss_of_an_unfinished_file(tmp_path):
             pass
     fixed = str(tmp_path / 'fixed.mcap')
     assert salvage(p, fixed)[0] == s.message_count
+    # the rosbag2 metadata names the repaired file, not the temporary one it was written as
+    with open(fixed, 'rb') as f:
+        (meta,) = [m for m in make_reader(f).iter_metadata() if m.name == 'rosbag2']
+    info = yaml.safe_load(meta.metadata['serialized_metadata'])
+    assert info['relative_file_paths'] == ['fixed.mcap']
+    assert [x['path'] for x in info['files']] == ['fixed.mcap']
     from rosbags.highlevel import AnyReader
     with AnyReader([Path(fixed)]) as rr:
         assert rr.message_count == s.message_count
