@@ -37,13 +37,15 @@ values: another string, a bool, NaN or infinity.
 import math
 import re
 
-__all__ = ['AUTO', 'is_auto_row', 'auto_or_number', 'check_value', 'range_problem', 'flatten']
+__all__ = ['AUTO', 'is_auto_row', 'auto_or_number', 'check_value', 'range_problem', 'unit_of',
+           'flatten']
 
 #: The value of an auto-or-number parameter that lets the node choose (see the module notes).
 AUTO = 'auto'
 
 
-def _unit(description):
+def unit_of(description):
+    """`` rad/s`` of a description ``'omega_c [rad/s]: ...'`` (its first bracket), else ''."""
     m = re.search(r'\[([^\]]+)\]', description)
     return f' {m.group(1)}' if m else ''
 
@@ -95,7 +97,7 @@ def check_value(row, value):
     if is_auto_row(row):
         if isinstance(value, str) and value != AUTO:
             value = _text_number(value)
-        value, problem = auto_or_number(value, _unit(description).strip())
+        value, problem = auto_or_number(value, unit_of(description).strip())
         if problem or value == AUTO:
             return value, problem
         return _in_range(value, low, high, description)
@@ -107,7 +109,7 @@ def check_value(row, value):
         if isinstance(value, str) and isinstance(default, float):
             value = _text_number(value)  # rcl reads -p x:=nan / inf / 1e9 as a double
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            unit = _unit(description)
+            unit = unit_of(description)
             return value, f'expected a number{f" [{unit.strip()}]" if unit else ""}, got {value!r}'
         if isinstance(default, int) and not isinstance(value, int):
             return value, f'expected an integer, got {value!r}'
@@ -126,7 +128,7 @@ def check_value(row, value):
 
 
 def _in_range(x, low, high, description):
-    return x, range_problem(x, low, high, _unit(description).strip())
+    return x, range_problem(x, low, high, unit_of(description).strip())
 
 
 def range_problem(x, low, high, unit=''):

@@ -139,20 +139,25 @@ def test_kill_9_recorder_then_plant_during_a_dive(procs, ros_domain, tmp_path):
         w_kill = time.time_ns()
         os.kill(plant, signal.SIGKILL)
         # latency = the controller's own stamp of its ERROR status (real time: the system clock)
-        # minus the kill, so a probe that falls behind on a loaded machine does not inflate it
-        latency = {}
+        # minus the receipt of the last odom it took (reported with the status), so neither a
+        # probe nor a controller that falls behind on a loaded machine decides the verdict: a
+        # controller still draining odom queued before the kill counts from the last one it took
+        latency, lag = {}, {}
         for c in CONTROLLERS:
-            got = probe.wait_for(lambda c=c: [convert.stamp_to_ns(arr.header.stamp)
-                                              for _, arr in probe.received(topics.DIAGNOSTICS)
-                                              if arr.status[0].name == f'/{c}'
-                                              and arr.status[0].level == convert.DIAG_ERROR
-                                              and convert.stamp_to_ns(arr.header.stamp) > w_kill],
-                                 5)
+            got = probe.wait_for(lambda c=c: [
+                (convert.stamp_to_ns(arr.header.stamp),
+                 {kv.key: kv.value for kv in arr.status[0].values}['last_odom_received'])
+                for _, arr in probe.received(topics.DIAGNOSTICS)
+                if arr.status[0].name == f'/{c}' and arr.status[0].level == convert.DIAG_ERROR
+                and convert.stamp_to_ns(arr.header.stamp) > w_kill], 10)
             assert got, f'{c} reported no ERROR after the plant was killed'
-            latency[c] = (got[0] - w_kill) * 1e-9
-        print('failsafe latency after kill -9 of the plant [s]:',
-              {c: round(v, 3) for c, v in latency.items()})
-        assert max(latency.values()) <= STATE_TIMEOUT + 0.2, latency
+            error_ns, last_odom_s = got[0][0], float(got[0][1])
+            latency[c] = error_ns * 1e-9 - last_odom_s
+            lag[c] = last_odom_s - w_kill * 1e-9    # odom the controller took after the kill
+        print('failsafe latency after the last odom [s]:',
+              {c: round(v, 3) for c, v in latency.items()},
+              '; last odom taken after the kill [s]:', {c: round(v, 3) for c, v in lag.items()})
+        assert all(STATE_TIMEOUT <= v <= STATE_TIMEOUT + 0.2 for v in latency.values()), latency
         wait_for(procs, 'bringup', r'plant died: killed by SIGKILL \(-9\)')
         wait_for(procs, 'bringup', r'respawned plant \(pid \d+\)')
         # The respawned plant is told apart by its stamps (real time: its clock), not by when it

@@ -91,12 +91,13 @@ def test_param_list_get_set_describe_dump_load_round_trip(vehicle, tmp_path):
     assert (code, out.strip()) == (0, 'Set parameter successful'), err
     wait_log(v, 'depth_controller', r'loop reconfigured \(omega_c=0\.35\)')
 
-    # refused: NaN, an integer outside the gain's range and a string other than auto by the
-    # node's own check, a double outside the declared range by rclpy; the value stays 0.35 (dump)
-    for value, reason in (('nan', 'Parameter omega_c out of range Min: 0.001, Max: 100.0, '
-                                  'value: nan'),
+    # refused by the node's own check, with the parameter's table (a gain is auto or a number:
+    # its range is its own check's, not a descriptor range): NaN, a number outside the range,
+    # a string other than auto; the value stays 0.35 (dump)
+    for value, reason in (('nan', 'omega_c: nan is not finite'),
                           ('-1', 'omega_c: -1 is outside the allowed range [0.001, 100] rad/s'),
-                          ('150.0', 'Parameter omega_c out of range Min: 0.001, Max: 100.0'),
+                          ('150.0', 'omega_c: 150 is outside the allowed range [0.001, 100] '
+                                    'rad/s'),
                           ('abc', "omega_c: expected auto or a finite number [rad/s], got 'abc'")):
         code, out, err = v.auv('param', 'set', CTL, 'omega_c', value)
         assert code == 1 and err.startswith('Setting parameter failed: ') and reason in err, \
@@ -112,8 +113,8 @@ def test_param_list_get_set_describe_dump_load_round_trip(vehicle, tmp_path):
         '    Min value: 0.0', '    Max value: 100.0']
     # a gain that is auto or a number carries its range too (issue 12: the gains had none)
     code, out, err = v.auv('param', 'describe', CTL, 'omega_c')
-    assert code == 0 and out.splitlines()[-2:] == ['    Min value: 0.001',
-                                                   '    Max value: 100.0'], (out, err)
+    assert code == 0 and out.splitlines()[-1] == (
+        '    Additional constraints: auto, or a number in [0.001, 100] rad/s'), (out, err)
 
     code, out, err = v.auv('param', 'dump', CTL)
     assert code == 0, err

@@ -320,7 +320,10 @@ class LoopNode(Node):
                   'last_refused_reason': self.last_refusal[0],
                   'last_refused_source_stamp': self.last_refusal[1],
                   'state_gaps': self.rt.gaps,
-                  'refused_odom': self.refused_odom}
+                  'refused_odom': self.refused_odom,
+                  # node clock [s] of the last odom taken: what state_timeout is counted from
+                  'last_odom_received': ('' if self.rt.last_receipt is None
+                                         else f'{self.rt.last_receipt:.6f}')}
         labels, dbg = self.rt.loop.debug
         values.update({k: f'{v:.6g}' for k, v in zip(labels, dbg)})
         values.update({f'in_effect.{k}': f'{format_value(v)} ({src})'

@@ -31,7 +31,7 @@ import math
 import os
 import sys
 
-from auv_msgs_py.param_table import is_auto_row
+from auv_msgs_py.param_table import check_value, is_auto_row, unit_of
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rcl_interfaces.msg import SetParametersResult
@@ -46,16 +46,22 @@ def declare(node, name, default, description, low=None, high=None, read_only=Fal
     Declare ``name`` on ``node`` with a full descriptor and return its current value.
 
     ``low``/``high`` give an inclusive range for numeric parameters (``math.inf`` for an open
-    side), also for an auto-or-number parameter (``dynamic_typing``), whose double values rclpy
-    then holds to it (the node's own check covers an integer). Strings may list their choices in
-    the description.
+    side). An auto-or-number parameter (``dynamic_typing``) states its range in the descriptor's
+    ``additional_constraints`` instead: a ``floating_point_range`` would hold only its double
+    values, with rclpy's words, while the node's own check holds every value with the table's
+    (``omega_c: nan is not finite``), at start-up and at run time alike. Strings may list their
+    choices in the description.
     """
     desc = ParameterDescriptor(name=name, description=description, read_only=read_only,
                                dynamic_typing=dynamic_typing)
     _coerce_integer_override(node, name, default)
     if isinstance(default, bool):
         pass
-    elif (isinstance(default, float) or dynamic_typing) and (low is not None or high is not None):
+    elif dynamic_typing:
+        lo, hi = ('-inf' if low is None else f'{low:g}'), ('inf' if high is None else f'{high:g}')
+        unit = unit_of(description)
+        desc.additional_constraints = f'{default}, or a number in [{lo}, {hi}]{unit}'
+    elif isinstance(default, float) and (low is not None or high is not None):
         lo = -1e308 if low is None or low == -math.inf else float(low)
         hi = 1e308 if high is None or high == math.inf else float(high)
         desc.floating_point_range = [FloatingPointRange(from_value=lo, to_value=hi, step=0.0)]
@@ -63,11 +69,28 @@ def declare(node, name, default, description, low=None, high=None, read_only=Fal
         lo = -2**62 if low is None else int(low)
         hi = 2**62 if high is None else int(high)
         desc.integer_range = [IntegerRange(from_value=lo, to_value=hi, step=1)]
+    _refuse_bad_override(node, (name, default, description, low, high))
     from rclpy.exceptions import ParameterException
     try:
         return node.declare_parameter(name, default, desc).value
     except ParameterException as exc:  # a bad --ros-args -p / params-file value: say why
         raise ValueError(f'{name}: {exc}') from None
+
+
+def _refuse_bad_override(node, row):
+    """
+    A ``--ros-args -p`` / parameter-file value outside the row's range (or not finite) refused
+    with the table's own words (``omega_c: nan is not finite``, ``omega_c: 150 is outside the
+    allowed range [0.001, 100] rad/s``), as ``--set`` and ``--dry-run`` say it, instead of
+    rclpy's descriptor message; other values are left to rclpy and the node.
+    """
+    overrides = getattr(node, '_parameter_overrides', None) or {}
+    given = overrides.get(row[0])
+    value = getattr(given, 'value', None)
+    if isinstance(value, float) or (isinstance(value, int) and not isinstance(value, bool)):
+        problem = check_value(row, value)[1]
+        if problem and ('not finite' in problem or 'outside the allowed range' in problem):
+            raise ValueError(f'{row[0]}: {problem}')
 
 
 def _coerce_integer_override(node, name, default):
