@@ -59,7 +59,8 @@ from auv_msgs_py.validate import SETPOINT_LIMITS as _SETPOINT_LIMITS
 
 __all__ = ['LoopRuntime', 'StateGap', 'NEUTRAL', 'LOOP_JOINT', 'loop_parameters',
            'COMMON_PARAMETERS', 'MODEL_ONLY', 'build_loop', 'in_effect', 'format_value', 'SOURCES',
-           'family_of', 'tuned_overrides', 'load_tuned', 'default_tuned_path']
+           'family_of', 'tuned_overrides', 'load_tuned', 'tuned_conditions', 'default_tuned_path',
+           'DEFAULT_U0']
 
 #: Neutral actuator command of every loop: fins centred, propeller stopped.
 NEUTRAL = 0.0
@@ -306,6 +307,9 @@ _VARIANTS = {
             'the gyro rate q / r in the pitch and heading loops)'),
     'law': ('linear', 'ADRC state-error feedback: linear | nlsef'),
 }
+#: The operating surge speed at which the loops are designed unless ``u0`` says otherwise
+#: [m/s]; the committed tuning ran there (``conditions.u0`` of ``tuned_gains.yaml``).
+DEFAULT_U0 = 1.5
 #: Design keys that describe the model rather than a tunable; not exposed as parameters.
 MODEL_ONLY = ('a', 'u_trim')
 #: Bandwidths (controller, observer, TD, PID pole): above zero, and at most 100 rad/s -- a third
@@ -378,7 +382,7 @@ def _auto_description(kind, key, derived):
             f'/diagnostics in_effect.{key}')
 
 
-def loop_parameters(kind, u0=1.5):
+def loop_parameters(kind, u0=DEFAULT_U0):
     """
     ROS parameter specs ``(name, default, description, low, high, read_only)`` of a loop.
 
@@ -416,11 +420,13 @@ def default_tuned_path():
     return os.path.join(sys.prefix, 'share', 'auv_adrc_controller', 'config', 'tuned_gains.yaml')
 
 
+#: The key of ``tuned_gains.yaml`` that records the tuning's conditions, not a family.
+CONDITIONS = 'conditions'
+
+
 @functools.lru_cache(maxsize=8)
-def load_tuned(path=None):
-    """The tuned-gains file as ``{family: {loop: {flat name: value}}}`` (``{}`` if absent)."""
+def _tuned_file(path):
     import yaml
-    path = default_tuned_path() if path is None else path
     if not os.path.exists(path):
         return {}
     with open(path) as f:
@@ -428,6 +434,21 @@ def load_tuned(path=None):
     if not isinstance(doc, dict):
         raise ValueError(f'{path}: expected a mapping family -> loop -> parameters')
     return doc
+
+
+def load_tuned(path=None):
+    """The tuned-gains file as ``{family: {loop: {flat name: value}}}`` (``{}`` if absent)."""
+    doc = _tuned_file(default_tuned_path() if path is None else path)
+    return {k: v for k, v in doc.items() if k != CONDITIONS}
+
+
+def tuned_conditions(path=None):
+    """
+    The conditions the tuned gains were found in (``conditions:`` of the file: ``u0`` [m/s],
+    backend, model, noise, current, budget, cost weights); ``{}`` for a file without them.
+    """
+    doc = _tuned_file(default_tuned_path() if path is None else path)
+    return dict(doc.get(CONDITIONS) or {})
 
 
 #: Controller families of the tuning (``auv_bringup_scripts.tuning``): the variants that select
@@ -484,7 +505,7 @@ def build_loop(kind, values, tuned=True):
     from auv_model.params import Remus100Params
     vals = dict(values)
     variants = {k: vals.pop(k, d) for k, (d, _) in _VARIANTS.items()}
-    u0 = vals.pop('u0', 1.5)
+    u0 = vals.pop('u0', DEFAULT_U0)
     if isinstance(u0, float) and not math.isfinite(u0):
         raise ValueError(f'u0: {u0} is not finite')
     u0 = float(u0)
@@ -512,7 +533,7 @@ def build_loop(kind, values, tuned=True):
             if key not in MODEL_ONLY:
                 sources[key] = 'set'
     family = family_of(variants)
-    if tuned and family is not None and u0 == 1.5:  # the tuning ran at the default u0
+    if tuned and family is not None and u0 == tuned_conditions().get('u0', DEFAULT_U0):
         for key, v in tuned_overrides(family, kind).items():
             if key not in _VARIANTS and key not in chosen:
                 chosen[key], sources[key] = v, 'tuned'

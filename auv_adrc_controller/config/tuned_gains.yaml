@@ -8,6 +8,19 @@
 # J = IAE + w_tv*TV(actuator) + w_os*overshoot_pct, weights per loop:
 #   {'speed': {'w_tv': 0.002, 'w_os': 0.05}, 'heading': {'w_tv': 2.0, 'w_os': 0.1}, 'depth': {'w_tv': 20.0, 'w_os': 2.0}}
 # Total tuning time 166 s. Costs (start = derived default -> tuned) per entry.
+# conditions: what the gains were tuned in, as data (build_loop takes the tuned values
+# only at this u0; runtime.tuned_conditions reads it).
+conditions:
+  u0: 1.5
+  model: nominal
+  backend: fast
+  budget: 120
+  weights:
+    speed: {w_tv: 0.002, w_os: 0.05}
+    heading: {w_tv: 2.0, w_os: 0.1}
+    depth: {w_tv: 20.0, w_os: 2.0}
+  scenarios: {speed: tune_speed, heading: tune_heading, depth: tune_depth}
+  environment: noise-free, no current
 adrc_improved:
   # J 6.9161 -> 5.8096 (IAE 5.092, TV 359, overshoot 0 %), 120 runs
   speed:

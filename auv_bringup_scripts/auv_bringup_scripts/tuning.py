@@ -72,9 +72,10 @@ import sys
 import time
 
 from auv_adrc_controller.runtime import (  # noqa: F401 (re-exported for the CLI and tests)
-    default_tuned_path, FAMILIES, load_tuned, tuned_overrides)
+    CONDITIONS, DEFAULT_U0, default_tuned_path, FAMILIES, load_tuned, tuned_overrides)
 
 import numpy as np
+import yaml
 
 __all__ = ['FAMILIES', 'SEARCH_SPACE', 'TUNING_SCENARIOS', 'WEIGHTS', 'DEFAULT_BUDGET',
            'DEFAULT_BACKEND', 'cost', 'environment_of', 'tuning_scenario', 'tune_loop', 'tune_all',
@@ -313,7 +314,15 @@ def write_yaml(results, path, command, budget, backend, wall_s, environment=None
         '# J = IAE + w_tv*TV(actuator) + w_os*overshoot_pct, weights per loop:',
         f'#   {WEIGHTS}',
         f'# Total tuning time {wall_s:.0f} s. Costs (start = derived default -> tuned) per entry.',
+        '# conditions: what the gains were tuned in, as data (build_loop takes the tuned values',
+        '# only at this u0; runtime.tuned_conditions reads it).',
     ]
+    conditions = {'u0': DEFAULT_U0, 'model': 'nominal', 'backend': backend, 'budget': budget,
+                  'weights': WEIGHTS,
+                  'scenarios': {k: v['name'] for k, v in TUNING_SCENARIOS.items()},
+                  'environment': environment or 'noise-free, no current'}
+    lines += yaml.safe_dump({CONDITIONS: conditions}, sort_keys=False,
+                            default_flow_style=None).rstrip().splitlines()
     for fam, loops in results.items():
         lines.append(f'{fam}:')
         for kind, r in loops.items():

@@ -78,3 +78,25 @@ def test_tuning_backend_is_explicit(tmp_path, capsys):
     with pytest.raises(SystemExit):
         tuning.main(['--out', str(tmp_path / 'x.yaml'), '--backend', 'fast'])
     assert 'invalid choice' in capsys.readouterr().err
+
+
+def test_the_tuning_conditions_are_recorded_as_data(tmp_path):
+    """tuned_gains.yaml says what the gains were tuned in (issue 12); build_loop reads its u0."""
+    from auv_adrc_controller.runtime import DEFAULT_U0, tuned_conditions
+    shipped = tuned_conditions()
+    assert shipped['u0'] == DEFAULT_U0 and shipped['model'] == 'nominal'
+    assert shipped['weights'] == tuning.WEIGHTS and shipped['budget'] == tuning.DEFAULT_BUDGET
+    res = {'ladrc': {'speed': {'parts': {'iae': 1.0, 'tv': 2.0, 'overshoot_pct': 0.0},
+                               'start_cost': 3.0, 'cost': 2.0, 'evaluations': 5,
+                               'values': {'omega_c': 0.4}}}}
+    out = tmp_path / 'tuned.yaml'
+    env = {'noise': {'depth_std': 0.05}, 'seed': 3}
+    tuning.write_yaml(res, str(out), 'python -m auv_bringup_scripts.tuning', 5, 'compiled', 1.0,
+                      env)
+    cond = tuned_conditions(str(out))
+    assert cond == {'u0': DEFAULT_U0, 'model': 'nominal', 'backend': 'compiled', 'budget': 5,
+                    'weights': tuning.WEIGHTS,
+                    'scenarios': {k: v['name'] for k, v in tuning.TUNING_SCENARIOS.items()},
+                    'environment': env}
+    assert tuning.load_tuned(str(out)) == {'ladrc': {'speed': {
+        'controller': 'adrc', 'td': 'linear', 'eso': 'linear', 'law': 'linear', 'omega_c': 0.4}}}
