@@ -418,19 +418,17 @@ def initial_state(scn):
 
 def environment(scn, mean=None):
     """
-    ``(CurrentModel, SensorNoise or None)`` of a scenario; ``mean`` replaces its mean
-    current.
+    ``(CurrentModel, SensorNoise or None)`` of a scenario; ``mean`` replaces its mean current.
+
+    The plant node's own mapping (:func:`auv_model.parameters.disturbance_models`) of the plant
+    parameters the scenario sets (:func:`_plant_values`), so a scenario and a bringup with the
+    same ``plant.current_*`` / ``plant.noise_*`` parameters meet the same models.
     """
-    from auv_model.environment import CurrentModel, SensorNoise
-    cur, noi = scn.current, scn.noise
-    if mean is None:
-        mean = (cur.get('north', 0.0), cur.get('east', 0.0), cur.get('down', 0.0))
-    current = CurrentModel(mean=mean, sigma=cur.get('gm_sigma', 0.0),
-                           time_constant=cur.get('gm_tau', 60.0))
-    noise = (SensorNoise(position_std=noi.get('position', 0.0), depth_std=noi.get('depth', 0.0),
-                         attitude_std=noi.get('attitude', 0.0), rate_std=noi.get('rate', 0.0),
-                         velocity_std=noi.get('velocity', 0.0)) if noi else None)
-    return current, noise
+    from auv_model.parameters import disturbance_models
+    values = _plant_values(scn)
+    if mean is not None:
+        values.update(zip(('current_north', 'current_east', 'current_down'), mean))
+    return disturbance_models(values)
 
 
 def build(scn, overrides=None):
