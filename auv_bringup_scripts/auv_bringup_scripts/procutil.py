@@ -25,8 +25,8 @@ import signal
 import subprocess
 import time
 
-__all__ = ['isolated_env', 'start_process', 'stop_process', 'pid_alive', 'allocate_domain',
-           'release_domain']
+__all__ = ['isolated_env', 'start_process', 'stop_process', 'pid_alive', 'group_alive',
+           'signal_group', 'allocate_domain', 'release_domain']
 
 #: Discovery stays on this machine; Fast DDS is the RMW the project is tested with.
 ISOLATION = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
@@ -129,7 +129,8 @@ def pid_alive(pid):
         return False
 
 
-def _group_alive(pgid):
+def group_alive(pgid):
+    """True while a live (not zombie) process is in process group ``pgid``."""
     try:
         os.killpg(pgid, 0)
     except ProcessLookupError:
@@ -147,7 +148,8 @@ def _group_alive(pgid):
     return False
 
 
-def _signal_group(pgid, sig):
+def signal_group(pgid, sig):
+    """Send ``sig`` to process group ``pgid`` (a group already gone is no error)."""
     try:
         os.killpg(pgid, sig)
     except ProcessLookupError:
@@ -168,14 +170,14 @@ def stop_process(proc, sigint_timeout=5.0, sigterm_timeout=3.0, on_signal=None, 
     steps = ((signal.SIGINT, sigint_timeout), (signal.SIGTERM, sigterm_timeout),
              (signal.SIGKILL, 5.0))
     for sig, timeout in steps if sigint else steps[1:]:
-        if proc.poll() is not None and not _group_alive(pgid):
+        if proc.poll() is not None and not group_alive(pgid):
             break
         if on_signal is not None:
             on_signal(sig)
-        _signal_group(pgid, sig)
+        signal_group(pgid, sig)
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
-            if proc.poll() is not None and not _group_alive(pgid):
+            if proc.poll() is not None and not group_alive(pgid):
                 break
             time.sleep(0.02)
     return proc.wait(timeout=5.0)

@@ -1,95 +1,64 @@
 """
 ``auv bringup`` respawns a controller with the setpoint it had reported active.
 
-The argv of a respawn (``Orchestrator._carried_setpoints``), with and without composition. Over
-DDS: ``tests/integration/test_bringup_real.py`` (a killed depth controller).
+The decision (:class:`~auv_bringup_scripts.supervisor.Supervisor`: which setpoints a respawn
+carries) and the argv of a respawn (``respawn_argv``, ``setpoints_yaml``), with and without
+composition. Over DDS: ``tests/integration/test_bringup_real.py`` (a killed depth controller).
 """
-import io
-import os
-import textwrap
-
-from auv_bringup_scripts.orchestrate import Orchestrator
-from auv_bringup_scripts.processes import build_specs, load_yaml_with_lines
+from auv_bringup_scripts.supervisor import respawn_argv, setpoints_yaml, Start
 import pytest
 import yaml
 
-VEHICLE = """\
-nodes:
-  plant: {package: auv_model, executable: plant}
-  speed_controller: {package: auv_adrc_controller, executable: speed_controller}
-  depth_controller: {package: auv_adrc_controller, executable: depth_controller}
-"""
+from tests.unit.auv_bringup_scripts.test_supervisor import Run, vehicle_specs
 
 
-class ActiveSetpoints:
-    """The part of BringupMonitor a respawn reads: what each controller reported active."""
-
-    def __init__(self, active):
-        self.active = active
-
-    def remember_setpoint(self, spec):
-        pass
-
-
-def carried(compose, active, respawns=1, namespace=None):
-    data = load_yaml_with_lines(textwrap.dedent(VEHICLE), 'system.yaml')
-    specs = build_specs(data, 'system.yaml', resolver=lambda p, e: [f'/bin/{e}'],
-                        share_dir=lambda p: f'/s/{p}', compose=compose, namespace=namespace)
-    orch = Orchestrator(specs, out=io.StringIO(), monitor=False)
-    orch.monitor = ActiveSetpoints(active)
+def carried(compose, active, namespace=None):
+    """Every process of the vehicle dies once: the setpoints and argv of its respawn."""
+    specs = vehicle_specs(compose, namespace=namespace)
+    run = Run(specs, observed=False)
+    run.at(0.0, 'begin')
+    for fqn, value in active.items():
+        run.at(0.5, 'setpoint_active', fqn, value)
     out = {}
-    for child in orch.children:
-        child.respawns = respawns
-        out[child.spec.name] = (child.spec.argv, orch._carried_setpoints(child))
-    CREATED.extend(orch._carry_files)  # run() removes them at the end; here the fixture does
-    return orch, out
+    for s in specs:
+        run.at(1.0, 'exited', s.name, -9)
+        run.at(1.0 + s.respawn_delay, 'tick')
+        (*_, respawn) = [a for a in run.actions if isinstance(a, Start) and a.child == s.name]
+        out[s.name] = (s, respawn.setpoints)
+    return run, out
 
 
-CREATED = []
-
-
-@pytest.fixture(autouse=True)
-def _remove_carry_files():
-    yield
-    while CREATED:
-        os.unlink(CREATED.pop())
-
-
-def param_file(argv):
-    (path,) = [argv[i + 1] for i, a in enumerate(argv) if a == '--params-file'
-               and argv[i + 1].rsplit('/', 1)[-1].startswith('auv_bringup_')]
-    with open(path) as f:
-        return yaml.safe_load(f)
+def test_a_first_start_carries_nothing():
+    run = Run(vehicle_specs(False), observed=False)
+    run.at(0.0, 'begin')
+    run.at(0.5, 'setpoint_active', '/depth_controller', 10.0)
+    assert [a.setpoints for a in run.starts()] == [(), (), ()]
 
 
 @pytest.mark.parametrize('namespace', [None, '/auv2'])
 def test_a_respawned_controller_gets_the_setpoint_it_had_reported(namespace):
     ns = namespace or ''
-    orch, out = carried(False, {f'{ns}/depth_controller': 10.0, f'{ns}/speed_controller': 1.5},
-                        namespace=namespace)
+    run, out = carried(False, {f'{ns}/depth_controller': 10.0, f'{ns}/speed_controller': 1.5},
+                       namespace=namespace)
     names = {name.rsplit('/', 1)[-1]: name for name in out}
-    argv, respawn = out[names['depth_controller']]
-    assert respawn[:len(argv)] == list(argv) and respawn[len(argv)] == '--params-file'
-    assert param_file(respawn) == {f'{ns}/depth_controller': {'ros__parameters':
-                                                              {'setpoint': 10.0}}}
-    plant_argv, plant_respawn = out[names['plant']]
-    assert plant_respawn == list(plant_argv)          # nothing reported active: unchanged
-    assert f'respawning with the active setpoint {ns}/depth_controller 10' in orch.out.getvalue()
+    spec, setpoints = out[names['depth_controller']]
+    assert setpoints == ((f'{ns}/depth_controller', 10.0),)
+    argv = respawn_argv(spec, '/tmp/auv_bringup_1_x.yaml')
+    assert argv == list(spec.argv) + ['--params-file', '/tmp/auv_bringup_1_x.yaml']
+    assert yaml.safe_load(setpoints_yaml(setpoints)) == {
+        f'{ns}/depth_controller': {'ros__parameters': {'setpoint': 10.0}}}
+    assert out[names['plant']][1] == ()          # nothing reported active: unchanged argv
+    assert f'respawning with the active setpoint {ns}/depth_controller 10' in run.text()
 
 
 def test_a_composed_vehicle_passes_the_file_to_every_member():
-    orch, out = carried(True, {'/depth_controller': 10.0, '/speed_controller': 1.5})
-    ((argv, respawn),) = out.values()
+    _, out = carried(True, {'/depth_controller': 10.0, '/speed_controller': 1.5})
+    ((spec, setpoints),) = out.values()
+    path = '/tmp/auv_bringup_1_x.yaml'
+    respawn = respawn_argv(spec, path)
     groups = ' '.join(respawn).split(' --node ')[1:]
-    assert len(groups) == 3 and all('--params-file /' in g for g in groups)
-    path = respawn[-1]
-    assert all(g.endswith(path) for g in groups)
-    with open(path) as f:
-        assert yaml.safe_load(f) == {
-            '/depth_controller': {'ros__parameters': {'setpoint': 10.0}},
-            '/speed_controller': {'ros__parameters': {'setpoint': 1.5}}}
-
-
-def test_a_first_start_carries_nothing():
-    _, out = carried(False, {'/depth_controller': 10.0}, respawns=0)
-    assert all(list(argv) == respawn for argv, respawn in out.values())
+    assert len(groups) == 3 and all(g.endswith(f'--params-file {path}') for g in groups)
+    assert respawn[:respawn.index('--node')] == list(spec.argv[:list(spec.argv).index('--node')])
+    assert yaml.safe_load(setpoints_yaml(setpoints)) == {
+        '/depth_controller': {'ros__parameters': {'setpoint': 10.0}},
+        '/speed_controller': {'ros__parameters': {'setpoint': 1.5}}}
