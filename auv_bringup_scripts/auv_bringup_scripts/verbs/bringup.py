@@ -16,7 +16,8 @@
 
 The system file is turned into a list of processes by :mod:`auv_bringup_scripts.processes`
 (validated; a bad file exits 2 and starts nothing) and run by
-:mod:`auv_bringup_scripts.orchestrate` (readiness, log prefixes, respawn, clean shutdown).
+:mod:`auv_bringup_scripts.orchestrate` (processes, log prefixes, the readiness monitor) as the
+pure :mod:`auv_bringup_scripts.supervisor` decides (readiness, respawn, clean shutdown).
 """
 import argparse
 import os

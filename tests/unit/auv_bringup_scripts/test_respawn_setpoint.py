@@ -7,9 +7,8 @@ composition. Over DDS: ``tests/integration/test_bringup_real.py`` (a killed dept
 """
 from auv_bringup_scripts.supervisor import respawn_argv, setpoints_yaml, Start
 import pytest
-import yaml
-
 from tests.unit.auv_bringup_scripts.test_supervisor import Run, vehicle_specs
+import yaml
 
 
 def carried(compose, active, namespace=None):

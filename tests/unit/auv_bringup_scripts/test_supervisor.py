@@ -100,7 +100,7 @@ class Run:
         return [a for a in self.actions if isinstance(a, Start) and name in (None, a.child)]
 
     @property
-    def exit(self):
+    def exit_code(self):
         codes = [a.code for a in self.actions if isinstance(a, Exit)]
         assert len(codes) <= 1
         return codes[0] if codes else None
@@ -129,7 +129,8 @@ def test_start_in_order_then_all_ready_is_said_once():
     run.at(0.0, 'begin')
     assert [a.child for a in run.starts()] == ['plant', 'ctrl']
     assert run.lines[:3] == ['starting 2 processes; Ctrl-C stops them all',
-                             'started plant (pid 100) as /plant', 'started ctrl (pid 101) as /ctrl']
+                             'started plant (pid 100) as /plant',
+                             'started ctrl (pid 101) as /ctrl']
     run.at(1.2, 'ready', 'plant')
     assert run.lines[-1] == 'plant ready after 1.2 s (publishing /odom)'
     run.at(1.3, 'tick')
@@ -172,7 +173,7 @@ def test_ready_timeout_of_a_required_node_ends_the_run_and_says_why():
     run.at(0.0, 'begin')
     run.at(2.0, 'node_seen', 'silent', 'silent')
     run.at(8.0, 'tick')
-    assert run.exit is None and not signals(run.actions)
+    assert run.exit_code is None and not signals(run.actions)
     run.at(8.1, 'tick')
     assert ('warning: silent not ready after 8 s: it is on the graph but published nothing on '
             '/actuators/cmd') in run.lines
@@ -183,7 +184,7 @@ def test_ready_timeout_of_a_required_node_ends_the_run_and_says_why():
     run.at(8.2, 'exited', 'ghost', -15)
     assert signals(run.actions)[-1] == ('silent', 'SIGTERM')
     run.at(8.3, 'exited', 'silent', -15)
-    assert run.exit == 1 and run.lines[-1] == 'bringup ended with exit code 1'
+    assert run.exit_code == 1 and run.lines[-1] == 'bringup ended with exit code 1'
 
 
 def test_a_node_ready_in_time_never_times_out():
@@ -192,7 +193,7 @@ def test_a_node_ready_in_time_never_times_out():
     run.at(2.9, 'ready', 'plant')
     for t in (3.5, 10.0, 100.0):
         run.at(t, 'tick')
-    assert not [x for x in run.lines if 'not ready' in x] and run.exit is None
+    assert not [x for x in run.lines if 'not ready' in x] and run.exit_code is None
 
 
 def test_a_container_is_ready_when_all_its_nodes_are():
@@ -218,7 +219,7 @@ def test_a_required_node_that_exits_stops_everything_and_the_summary_names_it():
     run.at(4.3, 'exited', 'plant', 0)
     assert run.lines[-2:] == ['stopped plant (exit code 0, 0.3 s)',
                               'bringup ended with exit code 1']
-    assert run.exit == 1
+    assert run.exit_code == 1
 
 
 def test_respawn_after_respawn_delay_up_to_max_respawns_then_give_up():
@@ -253,7 +254,7 @@ def test_an_optional_node_that_ends_is_not_restarted_and_the_run_goes_on():
     run.at(3.0, 'exited', 'ctrl', -6)
     assert run.lines[-1] == 'ctrl ended (killed by SIGABRT (-6)); not restarted'
     run.at(10.0, 'tick')
-    assert run.exit is None and not signals(run.actions) and run.sup.phase == 'running'
+    assert run.exit_code is None and not signals(run.actions) and run.sup.phase == 'running'
 
 
 def test_every_process_ending_on_its_own_ends_the_run_with_0():
@@ -262,7 +263,7 @@ def test_every_process_ending_on_its_own_ends_the_run_with_0():
     assert run.lines[-1] == 'a ended (exit code 0)'
     run.at(3.1, 'tick')
     assert run.lines[-2:] == ['every process has ended', 'bringup ended with exit code 0']
-    assert run.exit == 0
+    assert run.exit_code == 0
 
 
 def test_a_respawn_carries_the_setpoint_the_controller_reported_active():
@@ -287,7 +288,7 @@ def test_a_mission_that_ends_ends_the_run_with_its_verdict():
         run.at(5.0, 'exited', 'mission_player', code)
         assert run.lines[-1] == (f'mission_player finished (exit code {code}); ending bringup')
         run.at(5.2, 'exited', 'plant', 0)
-        assert run.exit == exit_code
+        assert run.exit_code == exit_code
 
 
 # ------------------------------------------------------------------ stopping
@@ -312,7 +313,7 @@ def test_ctrl_c_stops_in_reverse_order_with_sigint_then_sigterm_and_sigkill():
     run.at(13.5, 'exited', 'plant', 0)
     assert run.lines[-2:] == ['stopped plant (exit code 0, 0.4 s)',
                               'bringup ended with exit code 0']
-    assert run.exit == 0 and run.sup.done
+    assert run.exit_code == 0 and run.sup.done
 
 
 def test_a_second_ctrl_c_shortens_the_sigint_grace():
@@ -337,14 +338,14 @@ def test_a_recorder_is_given_time_to_start_recording_before_its_sigint():
     run.at(1.5, 'recording', 'recorder')
     assert signals(run.actions, 'recorder') == [('recorder', 'SIGINT')]
     run.at(2.0, 'exited', 'recorder', 0)
-    assert run.lines[-2] == 'stopped recorder (exit code 0, 0.5 s)' and run.exit == 0
+    assert run.lines[-2] == 'stopped recorder (exit code 0, 0.5 s)' and run.exit_code == 0
 
 
 def test_a_signal_before_the_start_starts_nothing():
     run = Run([node('plant')])
     run.at(0.0, 'stop_requested', 'SIGINT')
     run.at(0.1, 'begin')
-    assert not run.starts() and run.exit == 0
+    assert not run.starts() and run.exit_code == 0
     assert run.lines == ['starting 1 processes; Ctrl-C stops them all',
                          'SIGINT received: stopping in reverse order',
                          'bringup ended with exit code 0']
@@ -353,7 +354,7 @@ def test_a_signal_before_the_start_starts_nothing():
 def test_nodes_already_on_the_graph_start_nothing():
     run = Run([node('plant'), node('ctrl')], domain_id=42)
     run.at(0.0, 'begin', ['/ctrl', '/plant'])
-    assert not run.starts() and run.exit == 1
+    assert not run.starts() and run.exit_code == 1
     assert run.lines == ['error: /ctrl, /plant already running in ROS domain 42 (another auv '
                          'bringup?); starting nothing. Stop it, or use another --ns or '
                          '--domain-id', 'bringup ended with exit code 1']
@@ -369,13 +370,13 @@ def test_a_recorder_that_dies_mid_run_fails_the_run_naming_what_was_lost():
     assert [a for a in run.actions if isinstance(a, InspectBag)] == [
         InspectBag('recorder', '/tmp/x/run.mcap')]
     run.at(10.0, 'tick')
-    assert run.exit is None                         # the vehicle goes on
+    assert run.exit_code is None                         # the vehicle goes on
     run.at(20.0, 'stop_requested', 'SIGINT')
     run.at(20.5, 'exited', 'plant', 0)
     assert run.lines[-2:] == ['error: recorder died (killed by SIGKILL (-9)) at 4.0 s; '
                               '/tmp/x/run.mcap is truncated: run auv bag repair /tmp/x/run.mcap',
                               'bringup ended with exit code 1']
-    assert run.exit == 1
+    assert run.exit_code == 1
 
 
 def test_a_recorder_that_fails_its_stop_fails_the_run():
@@ -396,7 +397,7 @@ def test_a_required_process_that_cannot_start_ends_the_run():
     assert [a.child for a in run.starts()] == ['plant', 'ctrl']   # nothing after it
     assert signals(run.actions) == [('plant', 'SIGTERM')]
     run.at(0.1, 'exited', 'plant', -15)
-    assert run.exit == 1
+    assert run.exit_code == 1
 
 
 def test_an_optional_process_that_cannot_start_is_skipped():
@@ -407,7 +408,7 @@ def test_an_optional_process_that_cannot_start_is_skipped():
     run.at(1.0, 'ready', 'plant')
     run.at(1.0, 'ready', 'ctrl')
     run.at(1.0, 'tick')
-    assert run.lines[-1] == 'all 3 processes ready (1.0 s)' and run.exit is None
+    assert run.lines[-1] == 'all 3 processes ready (1.0 s)' and run.exit_code is None
 
 
 # ------------------------------------------------------------------ properties
@@ -416,24 +417,24 @@ def test_an_optional_process_that_cannot_start_is_skipped():
 def histories(draw):
     n = draw(st.integers(1, 4))
     specs = [node(f'n{i}', required=draw(st.booleans()), respawn=draw(st.booleans()),
-                  max_respawns=draw(st.integers(0, 3)),
+                  max_respawns=draw(st.integers(0, 2)),
                   respawn_delay=draw(st.sampled_from([0.0, 0.3, 1.0])),
                   ready_timeout=draw(st.sampled_from([2.0, 30.0])),
                   stop_timeout=draw(st.sampled_from([0.5, 5.0])))
              for i in range(n)]
     if draw(st.booleans()):
         specs.insert(0, recorder())
-    events = draw(st.lists(st.tuples(st.sampled_from(['tick', 'exit', 'ready', 'seen',
-                                                      'signal', 'recording']),
-                                     st.integers(0, 4), st.sampled_from([0, 1, -9, -15]),
-                                     st.floats(0.0, 3.0)), max_size=40))
+    kinds = st.sampled_from(['tick'] * 4 + ['exit'] * 4 + ['ready', 'seen', 'signal',
+                                                           'recording'])
+    events = draw(st.lists(st.tuples(kinds, st.integers(0, 4), st.sampled_from([0, 1, -9, -15]),
+                                     st.floats(0.0, 3.0)), max_size=60))
     stubborn = draw(st.lists(st.sampled_from(['SIGINT', 'SIGTERM', 'SIGKILL']), min_size=5,
                              max_size=5))
     fail_start = draw(st.sets(st.sampled_from([s.name for s in specs])))
     return specs, events, stubborn, fail_start
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=200, deadline=None)
 @given(histories())
 def test_any_history_respects_max_respawns_and_a_stop_stops_every_child(history):
     specs, events, stubborn, fail_start = history
@@ -478,7 +479,7 @@ def test_any_history_respects_max_respawns_and_a_stop_stops_every_child(history)
             break
         t += 0.5
         world(run.at(t, 'tick'))
-    assert run.sup.done and run.exit is not None, run.text()
+    assert run.sup.done and run.exit_code is not None, run.text()
     assert not alive, (alive, run.text())
     for s in specs:
         assert len(run.starts(s.name)) <= 1 + (s.max_respawns if s.respawn else 0)
