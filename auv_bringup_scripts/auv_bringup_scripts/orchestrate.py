@@ -208,6 +208,7 @@ class Orchestrator:
 
     def _start(self, action):
         sup = self.supervisor
+        self._tell_signals()   # a Ctrl-C while starting: the supervisor starts no more after
         spec = self.specs[self._index[action.child]]
         argv = list(spec.argv)
         if action.setpoints:

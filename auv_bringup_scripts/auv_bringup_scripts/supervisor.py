@@ -311,8 +311,8 @@ class Supervisor:
         what = 'respawned' if c.respawns else 'started'
         fqns = ', '.join(x.fqn for x in spec.targets if x.fqn)
         out = [Log(f'{what} {spec.name} (pid {pid})' + (f' as {fqns}' if fqns else ''))]
-        if self.phase == 'stopping':   # a stop overtook its Start: stop it too
-            self._stop_queue.append(c)
+        if self.phase == 'stopping':   # a stop came while its Start was out: its turn
+            out += self._advance_stop(t)
         elif self.phase == 'starting':
             if spec.kind == 'recorder':
                 self._gate = (c, t + min(RECORDER_GATE_S, self.timeout_of(spec)))
@@ -328,6 +328,8 @@ class Supervisor:
         c.last_code = 127
         c.respawn_at = None
         out = [Log(f'cannot start {spec.name} ({spec.argv[0]}): {reason}')]
+        if self.phase == 'stopping':   # a stop came while its Start was out
+            return out + self._advance_stop(t)
         if spec.required:
             self.exit_code = 1
             out += self._request_stop('start failure', t)
@@ -593,7 +595,8 @@ class Supervisor:
         out = []
         if self.stop_reason in ('SIGINT', 'SIGTERM'):
             out.append(Log(f'{self.stop_reason} received: stopping in reverse order'))
-        self._stop_queue = [c for c in reversed(self.children) if c.alive]
+        self._stop_queue = [c for c in reversed(self.children)
+                            if c.alive or c.state == 'launching']
         return out + self._advance_stop(t)
 
     def _advance_stop(self, t):
@@ -601,7 +604,9 @@ class Supervisor:
         out = []
         while self._stop_queue:
             c = self._stop_queue[0]
-            if not c.alive:            # it exited before its turn
+            if c.state == 'launching':  # its Start is out: wait for the answer
+                return out
+            if not c.alive:            # it exited before its turn (or did not start)
                 self._stop_queue.pop(0)
                 continue
             if c.stop_since is None:

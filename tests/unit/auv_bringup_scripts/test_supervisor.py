@@ -351,6 +351,21 @@ def test_a_signal_before_the_start_starts_nothing():
                          'bringup ended with exit code 0']
 
 
+def test_a_signal_while_a_start_is_out_starts_no_more_and_stops_that_one():
+    sup = Supervisor([node('plant'), node('ctrl')])
+    assert sup.begin(0.0)[-1] == Start('plant')
+    assert sup.stop_requested('SIGINT', 0.01) == [
+        Log('SIGINT received: stopping in reverse order')]
+    assert sup.started('plant', 100, 0.02) == [Log('started plant (pid 100) as /plant'),
+                                               Signal('plant', 'SIGTERM')]
+    assert sup.exited('plant', -15, 0.1)[-1] == Exit(0)
+    # the same when the start fails
+    sup = Supervisor([node('plant'), node('ctrl')])
+    sup.begin(0.0)
+    sup.stop_requested('SIGTERM', 0.01)
+    assert sup.start_failed('plant', 'Permission denied', 0.02)[-1] == Exit(0)
+
+
 def test_nodes_already_on_the_graph_start_nothing():
     run = Run([node('plant'), node('ctrl')], domain_id=42)
     run.at(0.0, 'begin', ['/ctrl', '/plant'])
