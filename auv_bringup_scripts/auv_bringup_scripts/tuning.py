@@ -72,7 +72,7 @@ import sys
 import time
 
 from auv_adrc_controller.runtime import (  # noqa: F401 (re-exported for the CLI and tests)
-    CONDITIONS, DEFAULT_U0, default_tuned_path, FAMILIES, load_tuned, tuned_overrides)
+    CONDITIONS, default_tuned_path, DEFAULT_U0, FAMILIES, load_tuned, tuned_overrides)
 
 import numpy as np
 import yaml
