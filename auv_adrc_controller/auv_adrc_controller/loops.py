@@ -77,14 +77,16 @@ reference 3.h) and through the fin-rate limit; pitch is not limited (it reached 
 so it overshoots heavily. The cascade limits the pitch command (``theta_max``) and keeps the fin
 small. **Cascade is the default.**
 
-**Trim note (plant finding).** With the nominal parameter set (B = 308 N, i.e. 9 N positively
-buoyant, ``Z_uwf = 0``) steady level flight at 1.5 m/s needs about -13.5 deg of stern plane:
-the hull lift needs ``w ~ -0.09 m/s`` to carry the 9 N, and the Munk moment ``M_uw u w`` of that
-``w`` has to be cancelled by the fin, leaving almost no authority within the 13.6 deg limit. On
-that model no loop here (ADRC or PID) holds 10 m; the test of the nominal model is an ``xfail``
-documenting this. The pitch limit of 10 deg (not Fossen's 30 deg) is also a plant constraint: at
-steeper nose-down pitch the buoyancy component along x (9 N sin theta) outweighs the ~4 N
-thrust and the vehicle slows down until the fins lose authority.
+**Trim note (plant finding).** With Prestero's own buoyancy and heave-drag pair (B = 308 N, i.e.
+9 N positively buoyant, ``Z_ww = -131``) steady level flight needs -10.9 deg of stern plane at
+1.54 m/s and -20.9 deg, beyond the 13.6 deg limit, at 1 m/s: the hull lift needs a heave
+velocity ``w`` to carry the 9 N, and the Munk moment ``M_uw u w`` of that ``w`` has to be
+cancelled by the fin, leaving little authority. The nominal set therefore takes the DSTO pair
+(B = 302.34 N, ``Z_ww = -1310``; :mod:`auv_model.params`), which trims at -3.3 deg at 1.54 m/s
+and -5.6 deg at 1 m/s (``tests/unit/auv_model/test_subsystems.py`` checks both sets). The
+pitch limit of 10 deg (not Fossen's 30 deg) is a plant constraint too: at steeper nose-down
+pitch the buoyancy component along x (B - W times sin theta) adds to the drag the ~4 N of
+thrust must overcome, and a slowing vehicle loses fin authority.
 
 References
 ----------

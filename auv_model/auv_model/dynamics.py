@@ -32,8 +32,9 @@ compiled hot path is :mod:`auv_model.fast` and is tested against it to 1e-10.
 Validation against Prestero's published figures (tests in ``tests/unit/auv_model``):
 
 * steady speed at 1500 rpm: 1.5436 m/s from the drag/thrust balance (published 1.51 / 1.54 m/s);
-  the full level trim of the 9 N buoyant vehicle reaches only 1.426 m/s (−5.6 % vs 1.51) and
-  needs δs = −12.4° of the ±13.6° available;
+  the full level trim of the default vehicle (3.3 N positively buoyant, DSTO weight and buoyancy,
+  :mod:`auv_model.params`) reaches 1.532 m/s and needs δs = −3.4° of the ±13.6° available
+  (Prestero's own B = 308 N needed about −11°);
 * roll at 1500 rpm from the propeller torque: −5.29° (neutral buoyancy), published −5.3°;
 * turning: δr = +4° gives ψ̇ = −9.2°/s (neutral-buoyancy variant with a pitch hold), published
   ≈ 10°/s (−8 %); with W ≠ B the stern plane saturates during the turn and pitch is lost. The

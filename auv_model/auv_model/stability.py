@@ -16,7 +16,7 @@ The model's open-loop stability, its rudder and stern-plane responses, against P
 
 * :func:`trim_jacobian` -- the full 12-state (Euler-angle) Jacobian of the nonlinear reference
   model (:func:`auv_model.dynamics.derivatives`) by central differences at the straight-line
-  trim of :func:`auv_model.subsystems.trim_level` (9 N buoyancy, trimmed roll, pitch and fins,
+  trim of :func:`auv_model.subsystems.trim_level` (net buoyancy, trimmed roll, pitch and fins,
   the shaft speed that holds ``u0``), not at the zero-attitude point of
   :func:`auv_model.subsystems.linearize`.
 * :func:`modes` -- its eigenvalues, each named after the states that dominate its eigenvector
@@ -295,7 +295,8 @@ def published_rows(params=None):
           if m.name == 'heave-pitch' and m.eigenvalue.imag >= 0]
     ours = {
         'speed_1500rpm': f'{trim(p, n1500):.3f} m/s (drag = thrust); {full.u:.3f} m/s (full trim '
-                         f'with 9 N buoyancy, delta_s {math.degrees(full.stern_plane):.1f} deg)',
+                         f'with {p.buoyancy - p.weight:.1f} N net buoyancy, delta_s '
+                         f'{math.degrees(full.stern_plane):.1f} deg)',
         'roll_1500rpm': f'{math.degrees(full.phi):.1f} deg (full trim)',
         'turn_rate_4deg': (f'{tr["rate_plus_dps"]:+.1f} / {tr["rate_minus_dps"]:+.1f} deg/s at '
                            f'trim {tr["rudder_trim_deg"]:+.2f} +/- 4 deg (1.5 m/s); response '

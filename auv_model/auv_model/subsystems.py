@@ -114,8 +114,9 @@ def trim(params, shaft_speed, unit='rad/s'):
 
     Balance of axial drag and thrust, X_uu u|u| + k_T n|n| = 0 (Prestero §4.6; reference
     §1.7), so u = sign(n) |n| √(k_T/|X_uu|). At 1500 rpm this gives 1.5436 m/s (Prestero: 1.51 m/s
-    in Ch. 4, 1.54 m/s in Table 8.1). The small pitch and heave the 9 N net buoyancy causes in
-    the full model are neglected (the full-model surge settles within 0.1 % of it; see tests).
+    in Ch. 4, 1.54 m/s in Table 8.1). The small pitch and heave the net buoyancy (B − W, 3.3 N
+    with the defaults) causes in the full model are neglected: the full level trim
+    (:func:`trim_level`) gives 1.532 m/s at 1500 rpm, 0.7 % less.
 
     Parameters
     ----------
@@ -338,9 +339,10 @@ def trim_level(params, u0=None, shaft_speed=None):
 
     Give exactly one of ``u0`` [m/s] or ``shaft_speed`` [rad/s]; the other unknowns (v, w, φ, θ,
     δs, δr and u or n) are solved with ``scipy.optimize.least_squares`` on the reference model.
-    Unlike :func:`trim` this includes the 9 N net buoyancy, the induced drag of the trimmed
-    angle of attack and the propeller roll torque. With the defaults at 1.54 m/s the solution
-    needs δs ≈ −10.9° (of ±13.6° available), 1589 rpm and sits at φ ≈ −6.0°, θ ≈ −3.1°.
+    Unlike :func:`trim` this includes the net buoyancy (B − W, 3.3 N with the defaults), the
+    induced drag of the trimmed angle of attack and the propeller roll torque. With the defaults
+    at 1.54 m/s the solution needs δs ≈ −3.3° (of ±13.6° available), 1507 rpm and sits at
+    φ ≈ −5.4°, θ ≈ −1.0° (Prestero's B = 308 N and Z_ww = −131: δs ≈ −10.9°).
     """
     from scipy.optimize import least_squares
 
