@@ -82,6 +82,7 @@ def replay_outage(rec, back_s):
     t0, last = max((t, v['stern_plane']) for t, v in rec['cmd']
                    if 'stern_plane' in v and t < back_ns)
     k0 = int(np.searchsorted(stamps, t0, side='right')) - 1   # the state the last command answered
+    assert k0 >= 0, f'the last command before the takeover ({t0} ns) answers no recorded state'
     _, pos, quat, nu = odom[k0]
     applied = [v for t, v in sorted(rec['state'], key=lambda e: e[0]) if t <= stamps[k0]][-1]
     loops = {kind: build_loop(kind, {}) for kind in ('speed', 'depth', 'heading')}

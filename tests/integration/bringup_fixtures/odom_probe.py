@@ -4,8 +4,9 @@ usage: odom_probe.py TOPIC SECONDS [RECORD] [--ros-args ...]: watches SECONDS fr
 message (which it waits up to 20 s for); exit 0 if any odom arrived, 1 otherwise. With RECORD (a
 file path) it also writes every state and, from the same namespace, every ``actuators/cmd`` and
 ``actuators/state`` sample as JSON (stamps in ns): what a test replays through the headless core.
-Its window then starts once a command of every joint has arrived too (publishers are matched one
-by one: the odometry's can come seconds before a controller's).
+Its window then starts once a command of every joint has arrived too, answering a state it holds
+(publishers are matched one by one, in either order: a controller's can come before the
+odometry's, and a command whose state is not in the record cannot be replayed).
 """
 import json
 import sys
@@ -41,9 +42,15 @@ def main():
                 shell.to_qos_profile(profile))
 
     def heard(joints):
-        """A state and a command of every joint: the controllers' publishers have matched too."""
-        commanded = {name for _, values in joints['cmd'] for name in values}
-        return bool(joints['state']) and commanded >= set(ALL_JOINTS)
+        """
+        A state, and a command of every joint stamped at or after the first state held (a
+        command carries the stamp of the state it answers): every publisher has matched.
+        """
+        if not states or not joints['state']:
+            return False
+        first = min(s.stamp_ns for s in states)
+        commanded = {name for t, values in joints['cmd'] if t >= first for name in values}
+        return commanded >= set(ALL_JOINTS)
     print('subscribed', flush=True)
     first_deadline = time.monotonic() + 20.0
     end = None
