@@ -32,7 +32,7 @@ sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 
 import ros_loop  # noqa: E402
-from auv_bringup_scripts.procutil import start_process, stop_process  # noqa: E402
+from auv_bringup_scripts.launch.procutil import start_process, stop_process  # noqa: E402
 
 
 def _wait_port(log_path, proc, timeout=30.0):

@@ -39,7 +39,7 @@ sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 
 import targets as T  # noqa: E402
-from auv_bringup_scripts.procutil import allocate_domain, isolated_env, release_domain  # noqa: E402
+from auv_bringup_scripts.launch.procutil import allocate_domain, isolated_env, release_domain  # noqa: E402
 from auv_model import plant_trace  # noqa: E402
 
 PUBLISH_RATE = 100.0  #: the plant's shipped publish_rate [Hz]

@@ -36,7 +36,7 @@ import targets as T  # noqa: E402
 from auv_bringup_scripts import recorder as recorder_mod  # noqa: E402
 from auv_bringup_scripts.bag.reader import iter_messages  # noqa: E402
 from auv_bringup_scripts.bag.writer import BagWriter  # noqa: E402
-from auv_bringup_scripts.procutil import allocate_domain, isolated_env, release_domain, \
+from auv_bringup_scripts.launch.procutil import allocate_domain, isolated_env, release_domain, \
     start_process, stop_process  # noqa: E402
 from auv_msgs_py import qos  # noqa: E402
 

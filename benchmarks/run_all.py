@@ -27,7 +27,7 @@ sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 
 import targets as T  # noqa: E402
-from auv_bringup_scripts.procutil import isolated_env  # noqa: E402
+from auv_bringup_scripts.launch.procutil import isolated_env  # noqa: E402
 
 #: name -> arguments of a short (``--quick``) run: a smoke test of the structure, not figures.
 BENCHMARKS = {

@@ -14,7 +14,7 @@ import tempfile
 
 import pytest
 
-from auv_bringup_scripts.procutil import allocate_domain, ISOLATION, isolated_env, pid_alive, \
+from auv_bringup_scripts.launch.procutil import allocate_domain, ISOLATION, isolated_env, pid_alive, \
     release_domain, start_process, stop_process
 
 def pytest_configure(config):

@@ -31,8 +31,8 @@ import sys
 import time
 
 from auv_bringup_scripts.argtypes import doc_summary
+from auv_bringup_scripts.launch.procutil import allocate_domain, isolated_env, release_domain
 from auv_bringup_scripts.paths import share_dir
-from auv_bringup_scripts.procutil import allocate_domain, isolated_env, release_domain
 
 
 def main(argv=None):

@@ -20,7 +20,7 @@ and ``ros2node.api``; there is no daemon here, so each command discovers the gra
   topic names resolve in it; ``list`` verbs show only what lies under it), ``--domain-id``
   (default: ``ROS_DOMAIN_ID`` of the shell) and ``--spin-time`` (how long to discover first).
 * Isolation as every ``auv`` verb that starts nodes: Fast DDS and localhost-only discovery
-  (:data:`auv_bringup_scripts.procutil.ISOLATION`) are forced before rclpy starts.
+  (:data:`auv_bringup_scripts.launch.procutil.ISOLATION`) are forced before rclpy starts.
 * The CLI node is hidden (``_auv_cli_<pid>``) and offers no parameter services, so it does not
   appear in ``auv node list`` or ``auv param list``.
 """
@@ -179,7 +179,7 @@ class CliNode:
         import rclpy
         from rclpy.parameter import Parameter
 
-        from auv_bringup_scripts.procutil import ISOLATION
+        from auv_bringup_scripts.launch.procutil import ISOLATION
         domain = getattr(self.args, 'domain_id', None)
         os.environ.update(ISOLATION)
         if domain is not None:

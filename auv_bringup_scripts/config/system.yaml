@@ -6,7 +6,7 @@
 #   auv bringup --record run.mcap --mission $(find-pkg-share auv_bringup_scripts)/config/missions/demo.yaml
 #
 # Nodes start in the order listed and stop in reverse (the recorder of --record starts first and
-# stops last, so it records everything and closes its file). See auv_bringup_scripts/processes.py
+# stops last, so it records everything and closes its file). See auv_bringup_scripts/launch/processes.py
 # for every key.
 defaults:
   respawn: true          # restart a node that crashed (non-zero exit code or signal)

@@ -27,7 +27,7 @@ from nav_msgs.msg import Odometry
 import pytest
 from sensor_msgs.msg import JointState
 
-from auv_bringup_scripts.procutil import allocate_domain, isolated_env, release_domain
+from auv_bringup_scripts.launch.procutil import allocate_domain, isolated_env, release_domain
 from auv_msgs_py import convert, topics
 from tests.e2e.util import AUV, CONTROLLERS, exe, run_cli, wait_for
 from tests.support.probe import Probe

@@ -16,7 +16,7 @@ import time
 
 import pytest
 
-from auv_bringup_scripts.procutil import pid_alive
+from auv_bringup_scripts.launch.procutil import pid_alive
 
 pytestmark = pytest.mark.ros
 

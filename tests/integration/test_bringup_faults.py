@@ -10,7 +10,7 @@ import subprocess
 
 import pytest
 
-from auv_bringup_scripts.procutil import allocate_domain, isolated_env, release_domain
+from auv_bringup_scripts.launch.procutil import allocate_domain, isolated_env, release_domain
 from tests.integration.test_bringup import AUV, child_pids, controller, PLANT, STOP_S, \
     system_file, wait_for
 from tests.support.probe import wait_for as wait_until

@@ -19,7 +19,7 @@ import time
 import numpy as np
 import pytest
 
-from auv_bringup_scripts.procutil import pid_alive
+from auv_bringup_scripts.launch.procutil import pid_alive
 from tests.integration.test_bringup import STOP_S
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]

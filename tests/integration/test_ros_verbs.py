@@ -15,7 +15,7 @@ import time
 import pytest
 import yaml
 
-from auv_bringup_scripts.procutil import allocate_domain, isolated_env, release_domain, \
+from auv_bringup_scripts.launch.procutil import allocate_domain, isolated_env, release_domain, \
     start_process, stop_process
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]

@@ -14,14 +14,14 @@
 """
 The readiness monitor of ``auv bringup``: a hidden rclpy node in the supervisor process.
 
-:class:`~auv_bringup_scripts.orchestrate.Orchestrator` asks it whether a node is on the graph,
-publishes its ready topic and has sent a (matching) message there since it started; the
+:class:`~auv_bringup_scripts.launch.orchestrate.Orchestrator` asks it whether a node is on the
+graph, publishes its ready topic and has sent a (matching) message there since it started; the
 supervisor itself stays free of rclpy.
 """
 import importlib
 import time
 
-from auv_bringup_scripts.orchestrate import _contract_type, _field_matches
+from auv_bringup_scripts.launch.orchestrate import _contract_type, _field_matches
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor

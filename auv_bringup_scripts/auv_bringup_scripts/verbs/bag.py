@@ -87,7 +87,7 @@ def play_with_foxglove(config, args, ros_args):
 
     from auv_bringup_scripts.foxglove_bridge import DEFAULT_HOST
     from auv_bringup_scripts.nodes import player
-    from auv_bringup_scripts.procutil import start_process, stop_process
+    from auv_bringup_scripts.launch.procutil import start_process, stop_process
     argv = [sys.executable, '-P', '-m', 'auv_bringup_scripts.nodes.foxglove_bridge',
             '--port', str(args.foxglove), '--host', args.foxglove_host or DEFAULT_HOST]
     bridge = start_process(argv, stdout=subprocess.PIPE, parent_death_signal=signal.SIGTERM)

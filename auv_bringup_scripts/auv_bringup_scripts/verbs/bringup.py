@@ -14,18 +14,18 @@
 """
 ``auv bringup [system.yaml]``: start the whole vehicle, like ``ros2 launch``.
 
-The system file is turned into a list of processes by :mod:`auv_bringup_scripts.processes`
+The system file is turned into a list of processes by :mod:`auv_bringup_scripts.launch.processes`
 (validated; a bad file exits 2 and starts nothing) and run by
-:mod:`auv_bringup_scripts.orchestrate` (processes, log prefixes, the readiness monitor) as the
-pure :mod:`auv_bringup_scripts.supervisor` decides (readiness, respawn, clean shutdown).
+:mod:`auv_bringup_scripts.launch.orchestrate` (processes, log prefixes, the readiness monitor) as
+the pure :mod:`auv_bringup_scripts.launch.supervisor` decides (readiness, respawn, clean shutdown).
 """
 import argparse
 import os
 import sys
 
-from auv_bringup_scripts import orchestrate, processes
 from auv_bringup_scripts.argtypes import assignment, domain_id, port_number, positive_float, \
     positive_int
+from auv_bringup_scripts.launch import orchestrate, processes
 
 DESCRIPTION = ('Start the plant, the three ADRC controllers and optional recorder/mission '
                '(like ros2 launch).')

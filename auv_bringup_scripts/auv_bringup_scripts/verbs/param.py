@@ -303,8 +303,8 @@ def _same(a, b):
 
 
 def cmd_load(node, args):
-    from auv_bringup_scripts.param_check import (node_parameters, ParameterFileError,
-                                                 read_parameter_file)
+    from auv_bringup_scripts.launch.param_check import (node_parameters, ParameterFileError,
+                                                        read_parameter_file)
     try:
         data = read_parameter_file(args.parameter_file)
     except ParameterFileError as exc:

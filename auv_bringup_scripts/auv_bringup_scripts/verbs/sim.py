@@ -82,7 +82,7 @@ def _loop_assignment(text):
     ``depth_controller`` as ``auv bringup --set`` writes it) -> ``(loop, param, value)``, the
     parameter checked against the controller's declared loop parameters.
     """
-    from auv_bringup_scripts.param_check import check_value, LOOP_KINDS
+    from auv_bringup_scripts.launch.param_check import check_value, LOOP_KINDS
     from auv_adrc_controller.runtime import loop_parameters
     scope, name, value = assignment(text)
     loop = scope[:-len('_controller')] if scope.endswith('_controller') else scope

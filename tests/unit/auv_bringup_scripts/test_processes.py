@@ -6,8 +6,9 @@ import textwrap
 
 import pytest
 
-from auv_bringup_scripts import cli, processes
-from auv_bringup_scripts.processes import build_specs, load_yaml_with_lines, SystemFileError
+from auv_bringup_scripts import cli
+from auv_bringup_scripts.launch import processes
+from auv_bringup_scripts.launch.processes import build_specs, load_yaml_with_lines, SystemFileError
 
 
 def fake_resolver(package, executable):
@@ -203,7 +204,7 @@ def test_format_param():
 
 
 def test_bringup_with_a_bad_file_exits_2_and_starts_nothing(tmp_path, capsys, monkeypatch):
-    from auv_bringup_scripts import orchestrate
+    from auv_bringup_scripts.launch import orchestrate
 
     def no_start(*a, **k):
         raise AssertionError('the orchestrator must not be created for a bad file')
@@ -281,7 +282,7 @@ def test_run_execs_the_entry_point_with_its_arguments():
 def test_exit_reasons_and_prefixes():
     import io
 
-    from auv_bringup_scripts.orchestrate import describe_exit, Orchestrator
+    from auv_bringup_scripts.launch.orchestrate import describe_exit, Orchestrator
     assert describe_exit(-9) == 'killed by SIGKILL (-9)'
     assert describe_exit(3) == 'exit code 3'
     specs = specs_of(TWO_NODES)
@@ -374,7 +375,7 @@ def test_ready_match_validation_and_matching():
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64
 
-    from auv_bringup_scripts.orchestrate import _field_matches
+    from auv_bringup_scripts.launch.orchestrate import _field_matches
     text = ('nodes:\n  a:\n    package: pkg\n    executable: node_a\n'
             '    ready_topic: actuators/cmd\n    ready_match: {name: rudder}\n')
     (spec,) = specs_of(text)

@@ -1,11 +1,11 @@
 """
 ``auv bringup`` respawns a controller with the setpoint it had reported active.
 
-The decision (:class:`~auv_bringup_scripts.supervisor.Supervisor`: which setpoints a respawn
+The decision (:class:`~auv_bringup_scripts.launch.supervisor.Supervisor`: which setpoints a respawn
 carries) and the argv of a respawn (``respawn_argv``, ``setpoints_yaml``), with and without
 composition. Over DDS: ``tests/integration/test_bringup_real.py`` (a killed depth controller).
 """
-from auv_bringup_scripts.supervisor import respawn_argv, setpoints_yaml, Start
+from auv_bringup_scripts.launch.supervisor import respawn_argv, setpoints_yaml, Start
 import pytest
 from tests.unit.auv_bringup_scripts.test_supervisor import Run, vehicle_specs
 import yaml

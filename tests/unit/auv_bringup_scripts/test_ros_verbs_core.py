@@ -8,7 +8,8 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterValue
 from std_msgs.msg import Float64, UInt8
 
-from auv_bringup_scripts import cli, msgtypes, param_check
+from auv_bringup_scripts import cli, msgtypes
+from auv_bringup_scripts.launch import param_check
 from auv_bringup_scripts.verbs import param, topic
 
 

@@ -1,5 +1,5 @@
 """
-The supervision policy of ``auv bringup`` (:class:`auv_bringup_scripts.supervisor.Supervisor`)
+The supervision policy of ``auv bringup`` (:class:`auv_bringup_scripts.launch.supervisor.Supervisor`)
 without processes: events with explicit times in, actions out.
 
 The same decisions with real processes over DDS: ``tests/integration/test_bringup.py``,
@@ -9,8 +9,8 @@ from collections import deque
 import itertools
 import textwrap
 
-from auv_bringup_scripts.processes import build_specs, load_yaml_with_lines, ProcessSpec
-from auv_bringup_scripts.supervisor import Exit, InspectBag, Log, Signal, Start, Supervisor
+from auv_bringup_scripts.launch.processes import build_specs, load_yaml_with_lines, ProcessSpec
+from auv_bringup_scripts.launch.supervisor import Exit, InspectBag, Log, Signal, Start, Supervisor
 from hypothesis import given, settings, strategies as st
 import pytest
 

@@ -19,8 +19,8 @@ ready or has failed to become ready, which process is respawned and when, when t
 how a process is stopped and what the user is told -- and does nothing itself: no process, no
 signal, no thread, no clock, no ROS. Its inputs are *events* with explicit times (seconds on
 any monotonic clock), its outputs *actions* that a shell carries out
-(:class:`~auv_bringup_scripts.orchestrate.Orchestrator` runs the real processes; the unit tests
-feed events by hand).
+(:class:`~auv_bringup_scripts.launch.orchestrate.Orchestrator` runs the real processes; the unit
+tests feed events by hand).
 
 Run phases (:attr:`Supervisor.phase`)::
 

@@ -16,8 +16,8 @@ The system file as data: ``system.yaml`` -> ``[ProcessSpec, ...]`` (pure: no rcl
 
 ``auv bringup`` is data first, like a launch file without the launch machinery: this module reads
 and validates the system file and returns the exact list of processes to start (argv, environment,
-parameter files, respawn policy, readiness); :mod:`auv_bringup_scripts.orchestrate` only runs that
-list. Every validation error names the key and the line of the file.
+parameter files, respawn policy, readiness); :mod:`auv_bringup_scripts.launch.orchestrate` only
+runs that list. Every validation error names the key and the line of the file.
 
 System file layout (see ``config/system.yaml`` for the shipped one)::
 
@@ -557,11 +557,11 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
 def _check_parameters(ck, entries, overrides, namespaces):
     """
     The file's ``parameters:``, the node's parameter files and the ``--set`` overrides of every
-    node, checked against the node's declared parameters (:mod:`auv_bringup_scripts.param_check`)
-    before anything runs. A problem in a parameter file names the file and its line after the
-    system file's line that lists it.
+    node, checked against the node's declared parameters
+    (:mod:`auv_bringup_scripts.launch.param_check`) before anything runs. A problem in a
+    parameter file names the file and its line after the system file's line that lists it.
     """
-    from auv_bringup_scripts import param_check
+    from auv_bringup_scripts.launch import param_check
     from auv_bringup_scripts.recorder import resolve_topic
     for entry in entries:
         given, origin, wildcard = {}, {}, set()

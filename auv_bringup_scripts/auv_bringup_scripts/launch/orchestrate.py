@@ -12,10 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 """
-Run a list of :class:`~auv_bringup_scripts.processes.ProcessSpec`: ``auv bringup``'s launcher.
+Run a list of :class:`~.processes.ProcessSpec`: ``auv bringup``'s launcher.
 
-The list is decided by :mod:`~auv_bringup_scripts.processes`, every supervision decision by the
-pure state machine :class:`~auv_bringup_scripts.supervisor.Supervisor` (start order, readiness
+The list is decided by :mod:`~auv_bringup_scripts.launch.processes`, every supervision decision
+by the pure state machine :class:`~auv_bringup_scripts.launch.supervisor.Supervisor` (start order,
+readiness
 and ``ready_timeout``, respawns and the setpoints they carry, when the run ends, how a process
 is stopped, the exit code and the lines that say so). :class:`Orchestrator` is its shell; it
 carries out the supervisor's actions and tells it what happens, and does nothing else:
@@ -43,10 +44,10 @@ import sys
 import threading
 import time
 
-from auv_bringup_scripts import supervisor as sv
-from auv_bringup_scripts.procutil import group_alive, isolated_env, signal_group, \
+from auv_bringup_scripts.launch import supervisor as sv
+from auv_bringup_scripts.launch.procutil import group_alive, isolated_env, signal_group, \
     start_process, stop_process
-from auv_bringup_scripts.supervisor import describe_exit, record_output
+from auv_bringup_scripts.launch.supervisor import describe_exit, record_output
 
 __all__ = ['Orchestrator', 'describe_exit', 'record_output']
 
