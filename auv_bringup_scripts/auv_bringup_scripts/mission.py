@@ -50,7 +50,8 @@ from dataclasses import dataclass, field
 import math
 
 from auv_bringup_scripts.argtypes import did_you_mean
-from auv_bringup_scripts.launch.processes import Checker, load_yaml_with_lines, SystemFileError
+from auv_bringup_scripts.launch.processes import SystemFileError
+from auv_bringup_scripts.yaml_lines import Checker, load_yaml_with_lines
 from auv_msgs_py.validate import validate_setpoint, ValidationError
 from auv_msgs_py.yaml_numbers import FileReadError, read_text
 

@@ -30,7 +30,8 @@ exit at start, three respawns in a row. No rclpy is imported here.
 import re
 
 from auv_bringup_scripts.argtypes import did_you_mean
-from auv_bringup_scripts.launch.processes import load_yaml_with_lines, SystemFileError
+from auv_bringup_scripts.launch.processes import SystemFileError
+from auv_bringup_scripts.yaml_lines import load_yaml_with_lines
 from auv_msgs_py.param_table import check_value
 from auv_msgs_py.yaml_numbers import FileReadError, read_text
 
@@ -73,7 +74,7 @@ def loop_executables():
 def read_parameter_file(path):
     """
     A ROS parameter file (``<node or /**>: ros__parameters: {...}``), parsed with the line of
-    every key (:func:`auv_bringup_scripts.launch.processes.load_yaml_with_lines`; ``1e9`` is a
+    every key (:func:`auv_bringup_scripts.yaml_lines.load_yaml_with_lines`; ``1e9`` is a
     number, as rcl reads it). :class:`ParameterFileError` ``path:line: reason`` if it cannot be
     read, is not YAML or has not that layout.
     """

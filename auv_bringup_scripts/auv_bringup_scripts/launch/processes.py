@@ -72,11 +72,13 @@ import sys
 
 from auv_bringup_scripts import paths
 from auv_bringup_scripts.argtypes import did_you_mean
-from auv_msgs_py.yaml_numbers import FileReadError, read_text, SafeLoader
+from auv_bringup_scripts.yaml_lines import Checker, FileProblems, LineMap, LineSeq, \
+    load_yaml_with_lines
+from auv_msgs_py.yaml_numbers import FileReadError, read_text
 
 import yaml
 
-__all__ = ['ProcessSpec', 'SystemFileError', 'load_yaml_with_lines', 'load_system', 'build_specs',
+__all__ = ['ProcessSpec', 'SystemFileError', 'load_system', 'build_specs',
            'default_system_file', 'format_param', 'DEFAULTS']
 
 #: Policy of a node that the system file does not override.
@@ -102,157 +104,8 @@ _NS_RE = re.compile(r'^(/[A-Za-z][A-Za-z0-9_]*)*/?$')
 _SUBST_RE = re.compile(r'\$\(find-pkg-share ([A-Za-z][A-Za-z0-9_]*)\)')
 
 
-# ------------------------------------------------------------------------ YAML with line numbers
-
-class _Map(dict):
-    """A YAML mapping that remembers its own line and each key's line (1-based)."""
-
-    line = 0
-    key_lines = None
-
-
-class _Seq(list):
-    """A YAML sequence that remembers its own line and each item's line (1-based)."""
-
-    line = 0
-    item_lines = None
-
-
-class _LineLoader(SafeLoader):
-    """SafeLoader whose mappings and sequences carry line numbers; duplicate keys are errors."""
-
-    def construct_mapping(self, node, deep=False):
-        self.flatten_mapping(node)
-        out = _Map()
-        out.line = node.start_mark.line + 1
-        out.key_lines = {}
-        for key_node, value_node in node.value:
-            key = self.construct_object(key_node, deep=True)
-            if key in out:
-                raise yaml.constructor.ConstructorError(
-                    None, None, f'duplicate key {key!r} (first on line {out.key_lines[key]})',
-                    key_node.start_mark)
-            out[key] = self.construct_object(value_node, deep=True)
-            out.key_lines[key] = key_node.start_mark.line + 1
-        return out
-
-    def construct_sequence(self, node, deep=False):
-        out = _Seq(self.construct_object(child, deep=True) for child in node.value)
-        out.line = node.start_mark.line + 1
-        out.item_lines = [child.start_mark.line + 1 for child in node.value]
-        return out
-
-
-_LineLoader.add_constructor('tag:yaml.org,2002:map', _LineLoader.construct_mapping)
-_LineLoader.add_constructor('tag:yaml.org,2002:seq', _LineLoader.construct_sequence)
-
-
-class SystemFileError(ValueError):
+class SystemFileError(FileProblems):
     """A system (or mission) file is invalid; ``errors`` holds ``(line, key, message)`` triples."""
-
-    def __init__(self, source, errors):
-        self.source = source
-        self.errors = sorted(errors, key=lambda e: e[0])
-
-        def where(line):
-            return f'{source}:{line}' if line else source
-        text = '\n'.join(f'{where(line)}: {key}: {msg}' if key else f'{where(line)}: {msg}'
-                         for line, key, msg in self.errors)
-        super().__init__(text)
-
-
-def load_yaml_with_lines(text, source='<string>', error=SystemFileError):
-    """Parse YAML text; mappings/sequences remember their lines. Syntax errors raise ``error``."""
-    try:
-        return yaml.load(text, Loader=_LineLoader)  # noqa: S506 - a SafeLoader subclass
-    except yaml.MarkedYAMLError as e:
-        mark = e.problem_mark or e.context_mark
-        line = mark.line + 1 if mark is not None else 0
-        raise error(source, [(line, '', f'invalid YAML: {e.problem or e}')]) from None
-    except yaml.YAMLError as e:
-        raise error(source, [(0, '', f'invalid YAML: {e}')]) from None
-
-
-class Checker:
-    """Collects validation errors of one file, each with its line and dotted key."""
-
-    def __init__(self, source, error=SystemFileError):
-        self.source, self.error, self.errors = source, error, []
-
-    def fail(self, line, key, msg):
-        self.errors.append((line, key, msg))
-
-    def raise_if_any(self):
-        if self.errors:
-            raise self.error(self.source, self.errors)
-
-    @staticmethod
-    def line_of(mapping, key, default=0):
-        lines = getattr(mapping, 'key_lines', None) or {}
-        return lines.get(key, getattr(mapping, 'line', default))
-
-    def unknown_keys(self, mapping, allowed, prefix):
-        for key in mapping:
-            if key not in allowed:
-                self.fail(self.line_of(mapping, key), f'{prefix}{key}',
-                          f'unknown key{did_you_mean(key, allowed)}; allowed: '
-                          f'{", ".join(sorted(allowed))}')
-
-    def number(self, mapping, key, prefix, lo=None, hi=None, integer=False, default=None):
-        if key not in mapping:
-            return default
-        v = mapping[key]
-        ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-        if integer:
-            ok = ok and isinstance(v, int)
-        if ok and lo is not None and v < lo:
-            ok = False
-        if ok and hi is not None and v > hi:
-            ok = False
-        if not ok:
-            what = 'an integer' if integer else 'a finite number'
-            bounds = ''
-            if lo is not None:
-                bounds += f' >= {lo}'
-            if hi is not None:
-                bounds += f' <= {hi}'
-            self.fail(self.line_of(mapping, key), prefix + key,
-                      f'must be {what}{bounds}, got {v!r}')
-            return default
-        return float(v) if not integer else int(v)
-
-    def boolean(self, mapping, key, prefix, default=None):
-        if key not in mapping:
-            return default
-        v = mapping[key]
-        if not isinstance(v, bool):
-            self.fail(self.line_of(mapping, key), prefix + key,
-                      f'must be true or false, got {v!r}')
-            return default
-        return v
-
-    def string(self, mapping, key, prefix, default=None, pattern=None, choices=None):
-        if key not in mapping:
-            return default
-        v = mapping[key]
-        if not isinstance(v, str) or (pattern is not None and not pattern.match(v)) or (
-                choices is not None and v not in choices):
-            hint = f'one of {", ".join(choices)}' if choices else 'a valid name'
-            self.fail(self.line_of(mapping, key), prefix + key,
-                      f'must be {hint if (choices or pattern) else "a string"}, got {v!r}')
-            return default
-        return v
-
-    def mapping(self, mapping, key, prefix, default=None):
-        if key not in mapping:
-            return default
-        v = mapping[key]
-        if v is None:
-            return _Map()
-        if not isinstance(v, dict):
-            self.fail(self.line_of(mapping, key), prefix + key, f'must be a mapping, got {v!r}')
-            return default
-        return v
 
 
 # --------------------------------------------------------------------------- the process list
@@ -344,7 +197,7 @@ def load_system(path):
         text = read_text(path, 'system file')
     except FileReadError as e:
         raise SystemFileError(path, [(0, '', e.reason)]) from None
-    data = load_yaml_with_lines(text, path)
+    data = load_yaml_with_lines(text, path, error=SystemFileError)
     return data
 
 
@@ -383,7 +236,8 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
     Parameters
     ----------
     system : mapping
-        The parsed file (from :func:`load_system` / :func:`load_yaml_with_lines`).
+        The parsed file (from :func:`load_system` /
+        :func:`auv_bringup_scripts.yaml_lines.load_yaml_with_lines`).
     source : str
         File name used in error messages; relative parameter files are resolved against its folder
         (or ``base_dir``).
@@ -434,13 +288,13 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
     resolver = resolver or _default_resolver
     share_dir = share_dir or paths.share_dir
     base_dir = base_dir or os.path.dirname(os.path.abspath(source))
-    ck = Checker(source)
+    ck = Checker(source, error=SystemFileError)
     if not isinstance(system, dict):
         raise SystemFileError(source, [(getattr(system, 'line', 1), '',
                                         'the system file must be a mapping with a "nodes" key')])
     ck.unknown_keys(system, _TOP_KEYS, '')
     defaults = dict(DEFAULTS)
-    dmap = ck.mapping(system, 'defaults', '', _Map())
+    dmap = ck.mapping(system, 'defaults', '', LineMap())
     if dmap is not None:
         ck.unknown_keys(dmap, _DEFAULT_KEYS, 'defaults.')
         defaults.update(_policy(ck, dmap, 'defaults.', defaults))
@@ -455,10 +309,10 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
         ck.fail(0, '--ns', f'must be a ROS namespace such as /auv1, got {namespace!r}')
         ns_value = ''
     spacing = {'north': 0.0, 'east': 20.0, 'depth': 0.0}
-    vmap = ck.mapping(system, 'vehicles', '', _Map())
+    vmap = ck.mapping(system, 'vehicles', '', LineMap())
     if vmap:
         ck.unknown_keys(vmap, {'spacing'}, 'vehicles.')
-        smap = ck.mapping(vmap, 'spacing', 'vehicles.', _Map())
+        smap = ck.mapping(vmap, 'spacing', 'vehicles.', LineMap())
         if smap:
             ck.unknown_keys(smap, set(spacing), 'vehicles.spacing.')
             for k in spacing:
@@ -480,7 +334,7 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
 
     extras = {}
     for key, exe in (('recorder', 'recorder'), ('mission_player', 'mission_player')):
-        m = ck.mapping(system, key, '', _Map())
+        m = ck.mapping(system, key, '', LineMap())
         extras[key] = {'package': 'auv_bringup_scripts', 'executable': exe, 'topics': 'all',
                        'line': ck.line_of(system, key) if key in system else 0}
         if m:
@@ -699,7 +553,7 @@ def _node(ck, nodes, name, node, defaults, resolver, share_dir, base_dir):
                 f'must be a topic name, got {rt!r}')
         rt = ''
     entry['ready_topic'] = rt
-    match = ck.mapping(node, 'ready_match', prefix, _Map())
+    match = ck.mapping(node, 'ready_match', prefix, LineMap())
     good_match = []
     for fname, val in (match or {}).items():
         mline = ck.line_of(match, fname)
@@ -728,7 +582,7 @@ def _node(ck, nodes, name, node, defaults, resolver, share_dir, base_dir):
     raw = node.get('params_files', node.get('params_file', []))
     key = 'params_files' if 'params_files' in node else 'params_file'
     if isinstance(raw, (str, dict)):
-        raw = _Seq([raw])
+        raw = LineSeq([raw])
         raw.item_lines = [ck.line_of(node, key)]
     if not isinstance(raw, list):
         ck.fail(ck.line_of(node, key), prefix + key,
@@ -760,7 +614,7 @@ def _node(ck, nodes, name, node, defaults, resolver, share_dir, base_dir):
     entry['params_files'] = files
     entry['params_file_keys'] = file_keys   # where each file is named, for its problems
 
-    params = ck.mapping(node, 'parameters', prefix, _Map())
+    params = ck.mapping(node, 'parameters', prefix, LineMap())
     good_params = {}
     for pname, val in (params or {}).items():
         pline = ck.line_of(params, pname)
@@ -775,7 +629,7 @@ def _node(ck, nodes, name, node, defaults, resolver, share_dir, base_dir):
             good_params[pname] = val
     entry['parameters'] = good_params
     entry['parameter_lines'] = {p: ck.line_of(params, p) for p in good_params}
-    remaps = ck.mapping(node, 'remaps', prefix, _Map())
+    remaps = ck.mapping(node, 'remaps', prefix, LineMap())
     good_remaps = []
     for src, dst in (remaps or {}).items():
         if not isinstance(src, str) or not isinstance(dst, str) or not src or not dst:
@@ -932,7 +786,7 @@ def _foxglove_conf(ck, system, port, host):
     conf = {'package': 'auv_bringup_scripts', 'executable': 'foxglove_bridge',
             'port': DEFAULT_PORT, 'host': DEFAULT_HOST, 'enabled': False,
             'line': ck.line_of(system, 'foxglove') if 'foxglove' in system else 0}
-    m = ck.mapping(system, 'foxglove', '', _Map())
+    m = ck.mapping(system, 'foxglove', '', LineMap())
     if m:
         ck.unknown_keys(m, {'package', 'executable', 'enabled', 'port', 'host'}, 'foxglove.')
         for k in ('package', 'executable'):

@@ -15,7 +15,8 @@ import pytest
 
 from auv_bringup_scripts import foxglove_bridge as fb
 from auv_bringup_scripts import paths
-from auv_bringup_scripts.launch.processes import build_specs, load_yaml_with_lines, SystemFileError
+from auv_bringup_scripts.launch.processes import build_specs, SystemFileError
+from auv_bringup_scripts.yaml_lines import load_yaml_with_lines
 from auv_msgs_py import frames, topics
 
 pytest.importorskip('foxglove')

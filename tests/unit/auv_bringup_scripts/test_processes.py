@@ -8,7 +8,8 @@ import pytest
 
 from auv_bringup_scripts import cli
 from auv_bringup_scripts.launch import processes
-from auv_bringup_scripts.launch.processes import build_specs, load_yaml_with_lines, SystemFileError
+from auv_bringup_scripts.launch.processes import build_specs, SystemFileError
+from auv_bringup_scripts.yaml_lines import load_yaml_with_lines
 
 
 def fake_resolver(package, executable):
@@ -25,7 +26,7 @@ def fake_resolver(package, executable):
 
 def specs_of(text, tmp_path=None, **kw):
     src = str(tmp_path / 'system.yaml') if tmp_path is not None else 'system.yaml'
-    data = load_yaml_with_lines(textwrap.dedent(text), src)
+    data = load_yaml_with_lines(textwrap.dedent(text), src, error=SystemFileError)
     return build_specs(data, src, resolver=fake_resolver, share_dir=lambda p: f'/share/{p}', **kw)
 
 

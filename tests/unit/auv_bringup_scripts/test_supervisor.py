@@ -9,7 +9,8 @@ from collections import deque
 import itertools
 import textwrap
 
-from auv_bringup_scripts.launch.processes import build_specs, load_yaml_with_lines, ProcessSpec
+from auv_bringup_scripts.launch.processes import build_specs, ProcessSpec
+from auv_bringup_scripts.yaml_lines import load_yaml_with_lines
 from auv_bringup_scripts.launch.supervisor import Exit, InspectBag, Log, Signal, Start, Supervisor
 from hypothesis import given, settings, strategies as st
 import pytest
