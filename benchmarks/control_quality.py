@@ -202,7 +202,7 @@ LOOPS = ('speed', 'depth', 'heading')
 def family_overrides(family, tuned=None):
     """loop -> flat parameters of ``family``: its gains from ``tuned`` (the result of
     :func:`load_tuned_gains`), or the model-derived defaults when ``tuned`` is None."""
-    from auv_bringup_scripts import tuning
+    from auv_bringup_scripts.sim import tuning
     out = {}
     for kind in LOOPS:
         ov = dict(tuning.FAMILIES[family])
@@ -243,7 +243,7 @@ def bench_loops(scenarios, kind, tuned=None, keep=None):
 
 
 def bench_rtf(quick=False, tuned=None):
-    from auv_bringup_scripts import fastsim
+    from auv_bringup_scripts.sim import fast as fastsim
     from auv_bringup_scripts import sim
     d = {'name': 'rtf', 'duration': 10.0 if quick else 30.0, 'period': 0.01, 'dt': 0.005,
          'initial': {'speed': 1.5},
@@ -262,7 +262,7 @@ def bench_rtf(quick=False, tuned=None):
 
 
 def bench_monte_carlo(n, quick=False, tuned=None):
-    from auv_bringup_scripts import fastsim
+    from auv_bringup_scripts.sim import fast as fastsim
     from auv_bringup_scripts import sim
     from auv_bringup_scripts import metrics as M
     from auv_model.params import Remus100Params
@@ -462,7 +462,7 @@ def main(argv=None):
         R['td'], signals = bench_td(args.quick)
         print_td(R['td'])
         if not args.no_plots:
-            from auv_bringup_scripts.sim_plots import plot_td_comparison
+            from auv_bringup_scripts.sim.plots import plot_td_comparison
             p = plot_td_comparison(signals, os.path.join(RESULTS, 'td_comparison.png'))
             print(f'wrote {p}')
     if 'depth' in args.sections:
@@ -471,7 +471,7 @@ def main(argv=None):
         print_cells('depth (disturbed: 0.3 m/s current, depth noise 0.02 m, +30 % mismatch)',
                     R['depth'])
         if not args.no_plots and 'step_10m' in keep:
-            from auv_bringup_scripts.sim_plots import plot_runs
+            from auv_bringup_scripts.sim.plots import plot_runs
             p = plot_runs(keep['step_10m'], os.path.join(RESULTS, 'depth_comparison.png'),
                           title='10 m depth step: current 0.3 m/s, depth noise 0.02 m, '
                                 '+30 % mismatch')

@@ -412,7 +412,7 @@ def print_grid(grid):
 
 
 def plot(R, png):
-    from auv_bringup_scripts.sim_plots import _pyplot
+    from auv_bringup_scripts.sim.plots import _pyplot
     plt = _pyplot()
     grid = R['grid']
     fig, ax = plt.subplots(2, 3, figsize=(15, 8.5))

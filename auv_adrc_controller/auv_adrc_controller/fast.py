@@ -27,7 +27,7 @@ the loop plumbing:
   use a number the readable loop would not. Every variant of :func:`.loops.make_loop` is compiled
   (all TDs, linear, rate-aided and nonlinear ESO, linear law and NLSEF, depth cascade and single
   third-order loop, PID); anything else raises :class:`NotSupported` with the reason.
-* :func:`run_closed_loop` (used by :func:`auv_bringup_scripts.fastsim.simulate`) runs one
+* :func:`run_closed_loop` (used by :func:`auv_bringup_scripts.sim.fast.simulate`) runs one
   scenario (current per plant step -- constant or Gauss-Markov --, measurement errors per sample,
   both pre-drawn by :func:`auv_model.environment.draw_run` from the plant's random streams, fixed
   hydrodynamic mismatch) with the step order of ``auv sim`` (:func:`auv_bringup_scripts.sim.run`):
@@ -37,7 +37,7 @@ the loop plumbing:
   commands like ``PlantRuntime``, integrate ``period / dt`` plant steps (actuators, then RK4; the
   plant's own compiled kernels :func:`auv_model.fast.actuator_update_fast` and
   :func:`auv_model.fast.rk4_step_fast`). The scenario front end lives in
-  :mod:`auv_bringup_scripts.fastsim` (scenarios are the composition layer's business).
+  :mod:`auv_bringup_scripts.sim.fast` (scenarios are the composition layer's business).
 
 Not covered: command and state timeouts (never reached in lockstep). The tests
 (``tests/unit/auv_bringup_scripts/test_fastsim.py``, ``test_sim_backends.py``) check agreement

@@ -451,7 +451,7 @@ def tuned_conditions(path=None):
     return dict(doc.get(CONDITIONS) or {})
 
 
-#: Controller families of the tuning (``auv_bringup_scripts.tuning``): the variants that select
+#: Controller families of the tuning (``auv_bringup_scripts.sim.tuning``): the variants that select
 #: each one.
 FAMILIES = {
     'adrc_improved': {'controller': 'adrc', 'td': 'improved', 'eso': 'linear', 'law': 'linear'},

@@ -2,8 +2,8 @@
 # (the names of auv_adrc_controller.runtime.loop_parameters(kind); build with
 # build_loop(kind, tuned_overrides(family, kind))). GENERATED, do not edit by hand.
 # Regenerate with:
-#   python -m auv_bringup_scripts.tuning --out auv_adrc_controller/config/tuned_gains.yaml
-# Procedure: auv_bringup_scripts.tuning (Nelder-Mead, 120 closed-loop runs per
+#   python -m auv_bringup_scripts.sim.tuning --out auv_adrc_controller/config/tuned_gains.yaml
+# Procedure: auv_bringup_scripts.sim.tuning (Nelder-Mead, 120 closed-loop runs per
 # family and loop, backend 'fast', nominal model, noise-free, no current; cost
 # J = IAE + w_tv*TV(actuator) + w_os*overshoot_pct, weights per loop:
 #   {'speed': {'w_tv': 0.002, 'w_os': 0.05}, 'heading': {'w_tv': 2.0, 'w_os': 0.1}, 'depth': {'w_tv': 20.0, 'w_os': 2.0}}

@@ -38,7 +38,7 @@ EPILOG = """examples:
 
 backends (--backend):
   auto      the compiled loop when it can run the scenario (not with -o), else python (default)
-  compiled  the numba closed loop (fastsim.py, auv_adrc_controller/fast.py, auv_model/fast.py);
+  compiled  the numba closed loop (sim/fast.py, auv_adrc_controller/fast.py, auv_model/fast.py);
             refuses with the reason what it cannot run (-o recording, state_timeout < period)
   python    the readable classes step by step: LoopRuntime and PlantRuntime, the code the ROS
             nodes run
@@ -308,7 +308,7 @@ def main(args):
         print(f'\nwrote {args.output}  (auv bag info {args.output}; auv report {args.output} '
               f'-o report.png)')
     if args.plot:
-        from auv_bringup_scripts.sim_plots import plot_runs
+        from auv_bringup_scripts.sim.plots import plot_runs
         plot_runs({'run': res}, args.plot)
         print(f'wrote {args.plot}')
     return 0 if res.stable and res.mission_status in ('', 'done') else 1
@@ -400,7 +400,7 @@ def _monte_carlo(sim, scn, overrides, args):
             print('\n'.join(f'{k:<26} {v:.4g}' if isinstance(v, float) else f'{k:<26} {v}'
                             for k, v in out.items()))
     if args.plot:
-        from auv_bringup_scripts.sim_plots import plot_distributions
+        from auv_bringup_scripts.sim.plots import plot_distributions
         plot_distributions(runs, args.plot, title=f'auv sim {scn.name} --monte-carlo '
                            f'{args.monte_carlo}: +-30 % mismatch, currents up to 0.3 m/s')
         print(f'wrote {args.plot}', file=sys.stderr if args.json else sys.stdout)

@@ -120,14 +120,15 @@ def test_cli_check_backends(capsys, tmp_path):
 
 def test_cli_check_backends_fails_above_tolerance(capsys, monkeypatch):
     """--check-backends exits 1 when a signal differs by more than 1e-9."""
-    real = sim.run
+    from auv_bringup_scripts.sim import runner
+    real = runner.run   # what sim.compare runs
 
     def skewed(scn, **kw):
         res = real(scn, **kw)
         if kw.get('backend') == 'compiled':
             res.command['speed'] = res.command['speed'] + 2e-9
         return res
-    monkeypatch.setattr(sim, 'run', skewed)
+    monkeypatch.setattr(runner, 'run', skewed)
     path = os.path.join(sim_verb.scenario_dir(), 'dive_10m.yaml')
     assert cli.main(['sim', path, '--duration', '2', '--check-backends']) == 1
     assert 'command.speed' in capsys.readouterr().out

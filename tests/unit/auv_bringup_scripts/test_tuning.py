@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from auv_bringup_scripts import tuning
+from auv_bringup_scripts.sim import tuning
 from auv_adrc_controller.runtime import build_loop, loop_parameters
 
 SHORT_HEADING = {'name': 'tune_heading_short', 'duration': 25.0,
@@ -91,7 +91,7 @@ def test_the_tuning_conditions_are_recorded_as_data(tmp_path):
                                'values': {'omega_c': 0.4}}}}
     out = tmp_path / 'tuned.yaml'
     env = {'noise': {'depth_std': 0.05}, 'seed': 3}
-    tuning.write_yaml(res, str(out), 'python -m auv_bringup_scripts.tuning', 5, 'compiled', 1.0,
+    tuning.write_yaml(res, str(out), 'python -m auv_bringup_scripts.sim.tuning', 5, 'compiled', 1.0,
                       env)
     cond = tuned_conditions(str(out))
     assert cond == {'u0': DEFAULT_U0, 'model': 'nominal', 'backend': 'compiled', 'budget': 5,

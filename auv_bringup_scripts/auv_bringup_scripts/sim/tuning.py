@@ -56,7 +56,7 @@ loop draws them from the same random stream as the readable plant.
 
 Regenerate the committed defaults with::
 
-    python -m auv_bringup_scripts.tuning --out auv_adrc_controller/config/tuned_gains.yaml
+    python -m auv_bringup_scripts.sim.tuning --out auv_adrc_controller/config/tuned_gains.yaml
 
 and load them with :func:`auv_adrc_controller.runtime.tuned_overrides` (plain numbers, which
 ``build_loop`` uses as given); ``build_loop`` takes them as the value of a parameter left at
@@ -308,7 +308,7 @@ def write_yaml(results, path, command, budget, backend, wall_s, environment=None
         '# build_loop(kind, tuned_overrides(family, kind))). GENERATED, do not edit by hand.',
         '# Regenerate with:',
         f'#   {command}',
-        f'# Procedure: auv_bringup_scripts.tuning (Nelder-Mead, {budget} closed-loop runs per',
+        f'# Procedure: auv_bringup_scripts.sim.tuning (Nelder-Mead, {budget} closed-loop runs per',
         f'# family and loop, backend {backend!r}, nominal model, '
         + (f'with {environment};' if environment else 'noise-free, no current;') + ' cost',
         '# J = IAE + w_tv*TV(actuator) + w_os*overshoot_pct, weights per loop:',
@@ -341,8 +341,8 @@ def write_yaml(results, path, command, budget, backend, wall_s, environment=None
 
 
 def main(argv=None):
-    """``python -m auv_bringup_scripts.tuning --out FILE``."""
-    ap = argparse.ArgumentParser(prog='python -m auv_bringup_scripts.tuning',
+    """``python -m auv_bringup_scripts.sim.tuning --out FILE``."""
+    ap = argparse.ArgumentParser(prog='python -m auv_bringup_scripts.sim.tuning',
                                  description='fair automated tuning of every controller family')
     ap.add_argument('--out', required=True, help='YAML file to write')
     ap.add_argument('--budget', type=int, default=DEFAULT_BUDGET,
@@ -374,7 +374,7 @@ def main(argv=None):
         print(f'tuning: {err}', file=sys.stderr)
         return 2
     wall = time.perf_counter() - t0
-    cmd = 'python -m auv_bringup_scripts.tuning ' + ' '.join(
+    cmd = 'python -m auv_bringup_scripts.sim.tuning ' + ' '.join(
         a if ' ' not in a else repr(a) for a in (sys.argv[1:] if argv is None else argv))
     write_yaml(res, args.out, cmd, args.budget, args.backend, wall, environment)
     print(f'wrote {args.out} ({wall:.0f} s)')

@@ -26,7 +26,8 @@ import time
 
 from auv_adrc_controller import engine
 from auv_adrc_controller.fast import compile_loop, LOOP_ORDER, NotSupported, NPL
-from auv_bringup_scripts import sim
+from auv_bringup_scripts.sim.runner import _samples, build_loops, result
+from auv_bringup_scripts.sim.scenario import _vehicle, environment, initial_state
 
 import numpy as np
 
@@ -55,7 +56,7 @@ def compile_scenario(scn, overrides=None):
                            'which the compiled loop does not model')
     LP = np.zeros((3, NPL))
     period_ns = round(scn.period * 1e9)
-    loops = sim.build_loops(scn, overrides)
+    loops = build_loops(scn, overrides)
     for j, kind in enumerate(LOOP_ORDER):
         try:
             LP[j] = compile_loop(kind, loops[kind], scn.period, period_ns * 1e-9)
@@ -89,12 +90,12 @@ def simulate(scn, overrides=None, params=None, current=None, LP=None):
     """
     from auv_model.environment import draw_run
     if params is None:
-        params = sim._vehicle(scn)
+        params = _vehicle(scn)
     if LP is None:
         LP = compile_scenario(scn, overrides)
-    cur_model, noise = sim.environment(scn, mean=current)
+    cur_model, noise = environment(scn, mean=current)
     substeps = round(scn.period * 1e9) // round(scn.dt * 1e9)
-    n = sim._samples(scn)
+    n = _samples(scn)
     t0 = time.perf_counter()     # the random draw counts in the wall time
     if cur_model.stochastic or noise is not None:
         VC, NZ = draw_run(cur_model, noise, scn.seed, float(scn.dt), (n - 1) * substeps, n)
@@ -110,9 +111,9 @@ def simulate(scn, overrides=None, params=None, current=None, LP=None):
         raise NotSupported('a scenario whose current changes mid-run with a replaced mean '
                            'current (Monte Carlo)')
     NZ = np.zeros((0, 12)) if NZ is None else NZ
-    trace = engine.run_compiled(sim.initial_state(scn).as_vector(), params, LP, VC, NZ,
+    trace = engine.run_compiled(initial_state(scn).as_vector(), params, LP, VC, NZ,
                                 float(scn.dt), float(scn.period), n, list(scn.setpoints), t0=t0)
-    return sim.result(scn, trace)
+    return result(scn, trace)
 
 
 def _changed_current(scn, VC, mean0, n_steps, substeps):
