@@ -6,7 +6,7 @@ Usage::
     python benchmarks/control_quality.py --quick         # short smoke run
     python benchmarks/control_quality.py --out r.json    # also write JSON
 
-Sections (metric definitions: reference section 5, :mod:`auv_bringup_scripts.metrics`):
+Sections (metric definitions: reference section 5, :mod:`auv_adrc_controller.metrics`):
 
 * ``td`` -- the three tracking differentiators on the same noisy references, dt = 0.01 s:
   a unit step at t = 1 s and a sine ``sin(0.5 t)`` (A = 1, omega = 0.5 rad/s), both with white
@@ -90,7 +90,7 @@ def _lag_sine_fit(t, x, omega):
 
 
 def bench_td(quick=False):
-    from auv_bringup_scripts.metrics import total_variation
+    from auv_adrc_controller.metrics import total_variation
     rng = np.random.default_rng(1)
     dt = TD_DT
     signals = {}
@@ -264,7 +264,7 @@ def bench_rtf(quick=False, tuned=None):
 def bench_monte_carlo(n, quick=False, tuned=None):
     from auv_bringup_scripts.sim import fast as fastsim
     from auv_bringup_scripts import sim
-    from auv_bringup_scripts import metrics as M
+    from auv_adrc_controller import metrics as M
     from auv_model.params import Remus100Params
     d = {'name': 'mc_step_10m', 'duration': 60.0 if quick else 100.0,
          'initial': {'depth': 0.0, 'speed': 1.5},

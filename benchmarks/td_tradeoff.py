@@ -186,7 +186,7 @@ def _chatter(x2):
 
 def step_settle(x1, amp):
     """2 % settling time [s] of ``x1`` (sampled from t = h) to a step of ``amp`` at t = 0."""
-    from auv_bringup_scripts.metrics import step_metrics
+    from auv_adrc_controller.metrics import step_metrics
     t = np.arange(1, x1.size + 1) * H
     ref = np.full(x1.size, amp)
     return step_metrics(t, x1, ref, t_step=0.0, y0=0.0)['settling_s']
