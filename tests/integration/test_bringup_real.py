@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from auv_bringup_scripts.launch.procutil import pid_alive
+from tests.integration import test_bringup
 from tests.integration.test_bringup import STOP_S
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -40,15 +41,8 @@ DEPTH_TOL = 0.1
 
 
 def wait_for(procs, name, pattern, timeout=30.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        m = re.search(pattern, procs.log(name))
-        if m:
-            return m
-        if procs.procs[name].poll() is not None:
-            break
-        time.sleep(0.1)
-    raise AssertionError(f'{pattern!r} not in the log of {name}:\n' + procs.log(name)[-4000:])
+    """:func:`tests.integration.test_bringup.wait_for` with a longer default (a real vehicle)."""
+    return test_bringup.wait_for(procs, name, pattern, timeout)
 
 
 def setpoint(procs, name, *argv, timeout=DIVE_TIMEOUT + 20):

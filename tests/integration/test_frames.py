@@ -11,17 +11,9 @@ import pytest
 from sensor_msgs.msg import JointState
 
 from auv_msgs_py import convert, frames, topics
-from tests.support.probe import Probe
 
 pytestmark = pytest.mark.ros
 BIN = os.path.dirname(sys.executable)
-
-
-@pytest.fixture
-def probe(ros_domain):
-    p = Probe(ros_domain)
-    yield p
-    p.close()
 
 
 def test_plant_frames_covariance_and_enu_view(procs, probe):

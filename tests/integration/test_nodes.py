@@ -13,7 +13,6 @@ from sensor_msgs.msg import JointState
 
 from auv_adrc_controller.runtime import loop_parameters
 from auv_msgs_py import convert, topics
-from tests.support.probe import Probe
 
 pytestmark = pytest.mark.ros
 BIN = os.path.dirname(sys.executable)
@@ -29,13 +28,6 @@ def start_vehicle(procs, ns='', plant_args=(), ctl_args=(), prefix=''):
     for c in CONTROLLERS:
         procs.start(f'{prefix}{c}', [exe(c), *ros, *ctl_args])
     procs.start(f'{prefix}plant', [exe('plant'), *ros, *plant_args])
-
-
-@pytest.fixture
-def probe(ros_domain):
-    p = Probe(ros_domain)
-    yield p
-    p.close()
 
 
 def diag_levels(probe, node_name):

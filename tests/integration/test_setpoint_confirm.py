@@ -22,18 +22,10 @@ from std_msgs.msg import Float64
 from auv_msgs_py import qos, topics
 from tests.e2e.util import AUV, exe, run_cli
 from tests.integration.test_bringup import FAKE
-from tests.support.probe import Probe
 
 pytestmark = pytest.mark.ros
 
 LATCHED_DEEP = qos.QosSpec('reliable', 'transient_local', 100)
-
-
-@pytest.fixture
-def probe(ros_domain):
-    p = Probe(ros_domain)
-    yield p
-    p.close()
 
 
 def ns_args(ns):
