@@ -6,7 +6,7 @@ Usage::
     python benchmarks/control_quality.py --quick         # short smoke run
     python benchmarks/control_quality.py --out r.json    # also write JSON
 
-Sections (metric definitions: reference section 5, :mod:`auv_bringup_scripts.metrics`):
+Sections (metric definitions: reference section 5, :mod:`auv_adrc_controller.metrics`):
 
 * ``td`` -- the three tracking differentiators on the same noisy references, dt = 0.01 s:
   a unit step at t = 1 s and a sine ``sin(0.5 t)`` (A = 1, omega = 0.5 rad/s), both with white
@@ -90,7 +90,7 @@ def _lag_sine_fit(t, x, omega):
 
 
 def bench_td(quick=False):
-    from auv_bringup_scripts.metrics import total_variation
+    from auv_adrc_controller.metrics import total_variation
     rng = np.random.default_rng(1)
     dt = TD_DT
     signals = {}
@@ -202,7 +202,7 @@ LOOPS = ('speed', 'depth', 'heading')
 def family_overrides(family, tuned=None):
     """loop -> flat parameters of ``family``: its gains from ``tuned`` (the result of
     :func:`load_tuned_gains`), or the model-derived defaults when ``tuned`` is None."""
-    from auv_bringup_scripts import tuning
+    from auv_bringup_scripts.sim import tuning
     out = {}
     for kind in LOOPS:
         ov = dict(tuning.FAMILIES[family])
@@ -243,7 +243,7 @@ def bench_loops(scenarios, kind, tuned=None, keep=None):
 
 
 def bench_rtf(quick=False, tuned=None):
-    from auv_bringup_scripts import fastsim
+    from auv_bringup_scripts.sim import fast as fastsim
     from auv_bringup_scripts import sim
     d = {'name': 'rtf', 'duration': 10.0 if quick else 30.0, 'period': 0.01, 'dt': 0.005,
          'initial': {'speed': 1.5},
@@ -262,9 +262,9 @@ def bench_rtf(quick=False, tuned=None):
 
 
 def bench_monte_carlo(n, quick=False, tuned=None):
-    from auv_bringup_scripts import fastsim
+    from auv_bringup_scripts.sim import fast as fastsim
     from auv_bringup_scripts import sim
-    from auv_bringup_scripts import metrics as M
+    from auv_adrc_controller import metrics as M
     from auv_model.params import Remus100Params
     d = {'name': 'mc_step_10m', 'duration': 60.0 if quick else 100.0,
          'initial': {'depth': 0.0, 'speed': 1.5},
@@ -462,7 +462,7 @@ def main(argv=None):
         R['td'], signals = bench_td(args.quick)
         print_td(R['td'])
         if not args.no_plots:
-            from auv_bringup_scripts.sim_plots import plot_td_comparison
+            from auv_bringup_scripts.sim.plots import plot_td_comparison
             p = plot_td_comparison(signals, os.path.join(RESULTS, 'td_comparison.png'))
             print(f'wrote {p}')
     if 'depth' in args.sections:
@@ -471,7 +471,7 @@ def main(argv=None):
         print_cells('depth (disturbed: 0.3 m/s current, depth noise 0.02 m, +30 % mismatch)',
                     R['depth'])
         if not args.no_plots and 'step_10m' in keep:
-            from auv_bringup_scripts.sim_plots import plot_runs
+            from auv_bringup_scripts.sim.plots import plot_runs
             p = plot_runs(keep['step_10m'], os.path.join(RESULTS, 'depth_comparison.png'),
                           title='10 m depth step: current 0.3 m/s, depth noise 0.02 m, '
                                 '+30 % mismatch')
