@@ -19,8 +19,8 @@ The nodes' tables (:data:`auv_model.parameters.PLANT_PARAMETERS`,
 description, low, high, read_only)``; :func:`check_value` holds a value to what
 :func:`auv_msgs_py.nodes.shell.declare` and rclpy enforce (the default's type, an integer accepted
 for a float, the inclusive range) and to what the nodes refuse beyond that (a non-finite number).
-One check for the command line's ``--set`` (:mod:`auv_bringup_scripts.launch.param_check`), the plant's
-run-time disturbance changes and missions' ``plant:`` steps
+One check for the command line's ``--set`` (:mod:`auv_bringup_scripts.launch.param_check`), the
+plant's run-time disturbance changes and missions' ``plant:`` steps
 (:func:`auv_model.parameters.disturbance_change`). :func:`flatten` turns the nested groups of
 a ROS parameter file or a loop design into the dotted names the tables use.
 
