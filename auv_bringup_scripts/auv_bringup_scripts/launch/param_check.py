@@ -142,7 +142,7 @@ def node_parameters(doc, full_name, use_wildcard=True):
 
 def _file_values(params_files, full_names):
     """
-    ``{name: (value, 'path:line')}`` the nodes ``full_names`` take from ``params_files`` (later
+    ``{name: (value, (path, line))}`` the nodes ``full_names`` take from ``params_files`` (later
     files and own sections override); unreadable files are left out (:func:`check_files`
     reports them).
     """
@@ -153,7 +153,7 @@ def _file_values(params_files, full_names):
         except ParameterFileError:
             continue
         for full_name in full_names:
-            out.update({name: (value, f'{path}:{line}')
+            out.update({name: (value, (path, line))
                         for name, (value, line) in node_parameters(doc, full_name).items()})
     return out
 
@@ -202,7 +202,7 @@ def check_node(package, executable, node_name, given, params_files=(), wildcard=
     one node; names in ``wildcard`` came from ``*.name`` and may be undeclared (rclpy ignores an
     override nobody declares). The loop (or plant) the node would build is checked with the
     values of ``params_files`` for ``full_names`` (default ``/node_name``) under ``given``;
-    ``where`` is the ``path:line`` of a refused value that came from a file, else None (the
+    ``where`` is the ``(path, line)`` of a refused value that came from a file, else None (the
     files' own values are :func:`check_files`' to report). Empty for a node
     :func:`declarations` does not know.
     """

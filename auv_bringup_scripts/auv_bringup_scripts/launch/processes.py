@@ -445,8 +445,9 @@ def _check_parameters(ck, entries, overrides, namespaces):
                 entry['package'], entry['executable'], entry['node_name'], given, files,
                 wildcard, full_names):
             if in_file:   # a value of a parameter file that the loop refuses
-                fline, fkey = where[in_file.rsplit(':', 1)[0]]
-                ck.fail(fline, fkey, f'{in_file}: {pname}: {msg}')
+                path, line = in_file
+                fline, fkey = where[path]
+                ck.fail(fline, fkey, f'{path}:{line}: {pname}: {msg}')
             else:
                 ck.fail(*origin.get(pname, (0, f'nodes.{entry["name"]}')), msg)
     tables = [t for t in (param_check.declarations(e['package'], e['executable'])
