@@ -62,7 +62,7 @@ class RecorderConfig:
     discovery_period_s: float = 0.2
     compression: str = 'zstd'
     quiet: bool = False
-    executor: str = 'single'
+    executor: str = 'events'
 
 
 # ---------------------------------------------------------------------------------- pure core
@@ -229,11 +229,12 @@ def add_record_arguments(parser):
     parser.add_argument('--flush-period', type=positive_float, default=1.0, metavar='S',
                         help='close and flush a chunk at least every S s (default 1.0)')
     parser.add_argument('--compression', choices=('zstd', 'lz4', 'none'), default='zstd')
-    parser.add_argument('--executor', choices=('single', 'events'), default='single',
-                        help='rclpy executor: single (default; log_time = rmw receive time, '
-                        'publish_time = source time, as rosbag2; ~4000 msg/s on a busy 2-core '
-                        'box) or events (C++ EventsExecutor, ~3x less CPU, no loss at 5000 '
-                        'msg/s; log/publish time = callback arrival, a few ms of jitter)')
+    parser.add_argument('--executor', choices=('events', 'single'), default='events',
+                        help="rclpy executor: events (default; rclpy's C++ EventsExecutor, "
+                        'several times less CPU per message than single, no loss at 5000 msg/s '
+                        'here) or single (the Python SingleThreadedExecutor). Either way '
+                        'log_time is the rmw receive time and publish_time the source time, as '
+                        'rosbag2 (with --use-sim-time both are the /clock time at arrival)')
     parser.add_argument('--use-sim-time', action='store_true',
                         help='log and publish times from /clock (simulation time), as ros2 bag '
                         'record --use-sim-time: use it when the publishers run on /clock (auv '

@@ -131,6 +131,23 @@ def _in_range(x, low, high, description):
     return x, range_problem(x, low, high, unit_of(description).strip())
 
 
+def bound_problem(row, value):
+    """
+    The problem of a number ``value`` for ``row`` that concerns its bounds -- not finite, or
+    outside the row's range -- in :func:`check_value`'s words; None for a number within them and
+    for anything that is not a number (a wrong type is not a bound problem).
+
+    This is the part of a start-up override (``--ros-args -p``, a parameter file) a node refuses
+    with the table's message rather than rclpy's.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    x = _as_double(value)
+    if math.isfinite(x) and range_problem(x, row[3], row[4]) is None:
+        return None
+    return check_value(row, value)[1]
+
+
 def range_problem(x, low, high, unit=''):
     """
     The problem of number ``x`` outside the inclusive range ``[low, high]`` (None: open side),

@@ -155,11 +155,13 @@ class LoopNode(Node):
         # `ros2 topic pub`. A volatile publisher matches only the second; that the first reports
         # it as incompatible is expected (see _on_incompatible).
         latched, volatile = qos.SETPOINT_SUBSCRIPTIONS
+        # The DDS identity in the message info tells the two copies apart; with_message_info
+        # lets rclpy's EventsExecutor call the callback too.
+        on_setpoint = shell.with_message_info(self.on_setpoint)
         self.create_subscription(
-            Float64, sp_topic, self.on_setpoint, shell.to_qos_profile(latched),
+            Float64, sp_topic, on_setpoint, shell.to_qos_profile(latched),
             event_callbacks=SubscriptionEventCallbacks(incompatible_qos=self._on_incompatible))
-        self.create_subscription(Float64, sp_topic, self.on_setpoint,
-                                 shell.to_qos_profile(volatile))
+        self.create_subscription(Float64, sp_topic, on_setpoint, shell.to_qos_profile(volatile))
         # The watchdog runs on the node clock: sim time when use_sim_time, so a paused
         # simulation is not mistaken for a dead plant.
         self.create_timer(0.05, self.watchdog)

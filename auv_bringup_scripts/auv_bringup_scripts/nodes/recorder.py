@@ -128,10 +128,9 @@ class RecorderNode(Node):
         else:
             now = time.time_ns
 
-        if sim_time or self.config.executor == 'events':
-            # rclpy 7.1.6's EventsExecutor fails ("SystemError: null argument") on callbacks
-            # that take the message info, so log/publish time = arrival in the callback
-            # (wall clock, or /clock with sim time).
+        if sim_time:
+            # log/publish time = arrival in the callback, on /clock (the DDS timestamps in the
+            # message info are wall-clock times).
             def on_message(data):
                 st.received += 1
                 if self.error:
@@ -156,7 +155,8 @@ class RecorderNode(Node):
                 self.fail(exc)
                 return
             st.written += 1
-        return on_message_info
+        # Either executor: rclpy 7.1.6's EventsExecutor passes (msg, info) as one argument.
+        return shell.with_message_info(on_message_info)
 
     def flush_tick(self):
         from auv_bringup_scripts.bag.errors import BagError

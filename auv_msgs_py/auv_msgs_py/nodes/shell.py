@@ -27,17 +27,19 @@ The rclpy side every project node shares: parameters, QoS profiles, executor, ``
 * :func:`run_node` / :func:`run_nodes`: ``main`` of a node process and of a container of several
   nodes (``auv bringup --compose``), with the teardown bounded by :class:`TeardownWatchdog`.
 """
+import inspect
 import math
 import os
 import sys
 
-from auv_msgs_py.param_table import check_value, is_auto_row, unit_of
+from auv_msgs_py.param_table import bound_problem, is_auto_row, unit_of
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rcl_interfaces.msg import SetParametersResult
 
 __all__ = ['declare', 'declare_many', 'refuse', 'accept', 'to_qos_profile', 'policy_strings',
-           'make_executor', 'executor_kind', 'run_node', 'run_nodes', 'TeardownWatchdog']
+           'make_executor', 'executor_kind', 'with_message_info', 'run_node', 'run_nodes',
+           'TeardownWatchdog']
 
 
 def declare(node, name, default, description, low=None, high=None, read_only=False,
@@ -85,12 +87,9 @@ def _refuse_bad_override(node, row):
     rclpy's descriptor message; other values are left to rclpy and the node.
     """
     overrides = getattr(node, '_parameter_overrides', None) or {}
-    given = overrides.get(row[0])
-    value = getattr(given, 'value', None)
-    if isinstance(value, float) or (isinstance(value, int) and not isinstance(value, bool)):
-        problem = check_value(row, value)[1]
-        if problem and ('not finite' in problem or 'outside the allowed range' in problem):
-            raise ValueError(f'{row[0]}: {problem}')
+    problem = bound_problem(row, getattr(overrides.get(row[0]), 'value', None))
+    if problem:
+        raise ValueError(f'{row[0]}: {problem}')
 
 
 def _coerce_integer_override(node, name, default):
@@ -223,16 +222,46 @@ def executor_kind(default='auto'):
     return kind
 
 
+class MessageInfoCallback:
+    """
+    A ``(msg, info)`` subscription callback that both rclpy executors can call.
+
+    rclpy 7.1.6's EventsExecutor calls a message-info callback with one argument, the
+    ``(msg, info)`` tuple that ``take_message`` returned, where the Python executor passes two
+    (reproduced here; the C++ ``HandleSubscriptionReady`` calls ``callback(msg_info)``). A plain
+    two-argument callback therefore fails at the first message (``TypeError``, or ``SystemError:
+    null argument to internal routine`` from a bound method). This adapter presents rclpy with a
+    two-argument signature, so rclpy marks the subscription ``WithMessageInfo``, and accepts
+    either calling convention, so the same node runs on either executor (and on an rclpy that
+    fixes the call).
+    """
+
+    __signature__ = inspect.Signature([
+        inspect.Parameter('msg', inspect.Parameter.POSITIONAL_ONLY),
+        inspect.Parameter('info', inspect.Parameter.POSITIONAL_ONLY)])
+
+    def __init__(self, callback):
+        self.callback = callback
+
+    def __call__(self, *args):
+        if len(args) == 1:  # EventsExecutor: one (msg, info) tuple
+            args = args[0]
+        return self.callback(*args)
+
+
+def with_message_info(callback):
+    """``callback(msg, info)`` wrapped for either executor (see :class:`MessageInfoCallback`)."""
+    return MessageInfoCallback(callback)
+
+
 def takes_message_info(node):
     """
-    True if a subscription of ``node`` has a ``(msg, info)`` callback.
-
-    rclpy 7.1.6's EventsExecutor fails on those (``SystemError: null argument to internal
-    routine`` at the first message); the controllers' setpoint subscriptions need the info (the
-    DDS identity the setpoint inbox drops the second copy by).
+    True if a subscription of ``node`` has a bare ``(msg, info)`` callback, one that rclpy 7.1.6's
+    EventsExecutor cannot call (see :class:`MessageInfoCallback`; a wrapped one it can).
     """
     from rclpy.subscription import Subscription
     return any(getattr(s, '_callback_type', None) == Subscription.CallbackType.WithMessageInfo
+               and not isinstance(s.callback, MessageInfoCallback)
                for s in node.subscriptions)
 
 
@@ -241,8 +270,9 @@ def make_executor(kind, context, nodes=(), label=None):
     An executor for ``nodes`` on ``context``.
 
     ``events``: rclpy's C++ EventsExecutor (several times less CPU per message than the Python
-    executor); ``single``: SingleThreadedExecutor; ``auto``: events unless a node has a
-    message-info callback (see :func:`takes_message_info`). ``events`` falls back to single, with
+    executor); ``single``: SingleThreadedExecutor; ``auto``: events unless a node has a bare
+    message-info callback (see :func:`takes_message_info`; the project's own are wrapped with
+    :func:`with_message_info`). ``events`` falls back to single, with
     a line on stderr, when the EventsExecutor is missing or cannot serve one of ``nodes``.
     """
     from rclpy.executors import SingleThreadedExecutor

@@ -3,7 +3,8 @@ import math
 
 from hypothesis import given, strategies as st
 
-from auv_msgs_py.param_table import auto_or_number, check_value, flatten, is_auto_row
+from auv_msgs_py.param_table import (auto_or_number, bound_problem, check_value, flatten,
+                                     is_auto_row)
 
 
 def test_flatten_gives_dotted_names_of_nested_groups():
@@ -53,3 +54,29 @@ def test_auto_or_number_accepts_exactly_auto_and_finite_numbers(value):
     # that are not text
     if not isinstance(value, str):
         assert (check_value(AUTO_ROW, value)[1] is None) == ok
+
+
+def test_bound_problem_owns_exactly_non_finite_and_out_of_range_numbers():
+    plain = ('dt', 0.01, 'dt [s]: integration step', 1e-4, 0.1, True)
+    assert bound_problem(plain, 0.02) is None
+    assert bound_problem(plain, 1.0) == '1 is outside the allowed range [0.0001, 0.1] s'
+    assert bound_problem(plain, math.nan) == 'nan is not finite'
+    assert bound_problem(plain, 10**400) == 'inf is not finite'     # a YAML integer beyond doubles
+    assert bound_problem(plain, 'fast') is None                      # a type problem: rclpy's
+    assert bound_problem(plain, True) is None
+    ranged = ('omega_c', 'auto', 'omega_c [rad/s]', 0.001, 100.0, False)
+    assert bound_problem(ranged, 150) == '150 is outside the allowed range [0.001, 100] rad/s'
+    assert bound_problem(ranged, math.inf) == \
+        'inf is not finite (expected auto or a finite number)'
+    assert bound_problem(ranged, 0.3) is None and bound_problem(ranged, 'auto') is None
+
+
+@given(st.one_of(st.floats(), st.integers(), st.booleans(), st.none(), st.text(max_size=4)))
+def test_bound_problem_is_check_values_problem_for_every_out_of_bounds_number(value):
+    row = ('k', 1.0, 'k [1/s]', -2.0, 2.0, False)
+    problem = bound_problem(row, value)
+    numeric = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if problem is not None:
+        assert numeric and problem == check_value(row, value)[1]
+    elif numeric:
+        assert check_value(row, value)[1] is None
