@@ -36,8 +36,8 @@ from auv_msgs_py.param_table import check_value
 from auv_msgs_py.yaml_numbers import FileReadError, read_text
 
 __all__ = ['declarations', 'check_value', 'check_node', 'check_files', 'LOOP_KINDS',
-           'ParameterFileError', 'read_parameter_file', 'key_matches', 'sections',
-           'node_parameters']
+           'ParameterFileError', 'read_parameter_file', 'read_parameter_files', 'key_matches',
+           'sections', 'node_parameters']
 
 LOOP_KINDS = ('speed', 'depth', 'heading')
 #: Every rclpy node has it.
@@ -140,17 +140,30 @@ def node_parameters(doc, full_name, use_wildcard=True):
     return out
 
 
-def _file_values(params_files, full_names):
+def read_parameter_files(paths):
     """
-    ``{name: (value, (path, line))}`` the nodes ``full_names`` take from ``params_files`` (later
-    files and own sections override); unreadable files are left out (:func:`check_files`
-    reports them).
+    ``{path: parsed file, or the ParameterFileError it raised}`` for ``paths``, in their order,
+    each file read once: what :func:`check_files` and :func:`check_node` take.
     """
     out = {}
-    for path in params_files:
-        try:
-            doc = read_parameter_file(path)
-        except ParameterFileError:
+    for path in paths:
+        if path not in out:
+            try:
+                out[path] = read_parameter_file(path)
+            except ParameterFileError as err:
+                out[path] = err
+    return out
+
+
+def _file_values(files, full_names):
+    """
+    ``{name: (value, (path, line))}`` the nodes ``full_names`` take from ``files``
+    (:func:`read_parameter_files`; later files and own sections override); unreadable files are
+    left out (:func:`check_files` reports them).
+    """
+    out = {}
+    for path, doc in files.items():
+        if isinstance(doc, ParameterFileError):
             continue
         for full_name in full_names:
             out.update({name: (value, (path, line))
@@ -158,21 +171,20 @@ def _file_values(params_files, full_names):
     return out
 
 
-def check_files(package, executable, full_names, params_files):
+def check_files(package, executable, full_names, files):
     """
-    Problems ``[(path, line, parameter, message)]`` of the values ``params_files`` give the
-    nodes ``full_names`` (one node's names in every namespace it runs in): an unreadable or
+    Problems ``[(path, line, parameter, message)]`` of the values the parameter files ``files``
+    (:func:`read_parameter_files`) give the nodes ``full_names`` (one node's names in every
+    namespace it runs in): an unreadable or
     malformed file, a name the node does not declare in a section of its own (rclpy would ignore
     it; a wildcard section may hold other nodes' parameters), a value the declaration refuses.
     Empty for a node :func:`declarations` does not know.
     """
     table = declarations(package, executable)
     problems = []
-    for path in params_files:
-        try:
-            doc = read_parameter_file(path)
-        except ParameterFileError as err:
-            problems += [(path, line, key, msg) for line, key, msg in err.errors]
+    for path, doc in files.items():
+        if isinstance(doc, ParameterFileError):
+            problems += [(path, line, key, msg) for line, key, msg in doc.errors]
             continue
         if table is None:
             continue
@@ -192,16 +204,18 @@ def check_files(package, executable, full_names, params_files):
                     problem = check_value(row, value)[1]
                     if problem:
                         problems.append((path, line, name, problem))
-    return sorted(problems, key=lambda p: (params_files.index(p[0]), p[1]))
+    order = list(files)
+    return sorted(problems, key=lambda p: (order.index(p[0]), p[1]))
 
 
-def check_node(package, executable, node_name, given, params_files=(), wildcard=(),
+def check_node(package, executable, node_name, given, files=None, wildcard=(),
                full_names=None):
     """
     Problems ``[(parameter, message, where)]`` of the parameters ``given`` ({name: value}) to
     one node; names in ``wildcard`` came from ``*.name`` and may be undeclared (rclpy ignores an
     override nobody declares). The loop (or plant) the node would build is checked with the
-    values of ``params_files`` for ``full_names`` (default ``/node_name``) under ``given``;
+    values the parameter files ``files`` (:func:`read_parameter_files`) give ``full_names``
+    (default ``/node_name``) under ``given``;
     ``where`` is the ``(path, line)`` of a refused value that came from a file, else None (the
     files' own values are :func:`check_files`' to report). Empty for a node
     :func:`declarations` does not know.
@@ -224,7 +238,7 @@ def check_node(package, executable, node_name, given, params_files=(), wildcard=
             problems.append((name, problem, None))
     if problems:
         return problems
-    located = _file_values(params_files, full_names)
+    located = _file_values(files or {}, full_names)
     from_files = {k: v for k, (v, _) in located.items() if k in table and k not in held}
     if executable in loop_executables():
         refused = _loop_builds(executable.rsplit('_', 1)[0], table, held, from_files)

@@ -417,6 +417,8 @@ def _check_parameters(ck, entries, overrides, namespaces):
     """
     from auv_bringup_scripts.launch import param_check
     from auv_bringup_scripts.recorder import resolve_topic
+    parsed = param_check.read_parameter_files(  # each file once, however many nodes use it
+        [path for entry in entries for path in entry['params_files']])
     for entry in entries:
         given, origin, wildcard = {}, {}, set()
         for pname, value in entry['parameters'].items():
@@ -435,12 +437,13 @@ def _check_parameters(ck, entries, overrides, namespaces):
         else:
             full_names = [resolve_topic(entry['node_name'], ns) for ns in namespaces]
         where = dict(zip(entry['params_files'], entry['params_file_keys']))
+        files = {path: parsed[path] for path in entry['params_files']}
         in_files = param_check.check_files(entry['package'], entry['executable'], full_names,
-                                           entry['params_files'])
+                                           files)
         for path, line, pname, msg in in_files:
             fline, fkey = where[path]
             ck.fail(fline, fkey, f'{path}:{line}: {pname}: {msg}' if line else f'{path}: {msg}')
-        files = () if in_files else entry['params_files']  # the loop is judged on good files
+        files = {} if in_files else files  # the loop is judged on good files
         for pname, msg, in_file in param_check.check_node(
                 entry['package'], entry['executable'], entry['node_name'], given, files,
                 wildcard, full_names):
