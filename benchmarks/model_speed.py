@@ -54,35 +54,42 @@ def _state(u=1.54):
 CLOCKS = {'cpu': time.process_time_ns, 'wall': time.perf_counter_ns}
 
 
-def time_reference(p, samples, inner=5):
-    x, act, vc = _state(), np.array([0.05, -0.02, 157.0]), np.array([0.1, 0.0, 0.0])
-    step_vehicle(0.0, x, act, p, vc, 0.005)
+def _per_call_us(run, samples, inner):
+    """
+    Median time of one call [µs] on each clock: ``run()`` makes ``inner`` calls, timed as one
+    block ``samples`` times (the loop over calls stays in ``run``, so no extra call per step is
+    timed).
+    """
     out = {}
     for name, clock in CLOCKS.items():
         t = []
         for _ in range(samples):
             t0 = clock()
-            for _ in range(inner):
-                step_vehicle(0.0, x, act, p, vc, 0.005)
+            run()
             t.append((clock() - t0) / 1e3 / inner)
         out[name] = statistics.median(t)
     return out
+
+
+def time_reference(p, samples, inner=5):
+    x, act, vc = _state(), np.array([0.05, -0.02, 157.0]), np.array([0.1, 0.0, 0.0])
+    step_vehicle(0.0, x, act, p, vc, 0.005)
+
+    def run():
+        for _ in range(inner):
+            step_vehicle(0.0, x, act, p, vc, 0.005)
+    return _per_call_us(run, samples, inner)
 
 
 def time_fast(p, samples, inner=5000):
     P = pack_params(p)
     x, act, vc = _state(), np.array([0.05, -0.02, 157.0]), np.array([0.1, 0.0, 0.0])
     rk4_step_fast(x, act, P, vc, 0.005)         # compile / load cache
-    out = {}
-    for name, clock in CLOCKS.items():
-        t = []
-        for _ in range(samples):
-            t0 = clock()
-            for _ in range(inner):
-                rk4_step_fast(x, act, P, vc, 0.005)
-            t.append((clock() - t0) / 1e3 / inner)
-        out[name] = statistics.median(t)
-    return out
+
+    def run():
+        for _ in range(inner):
+            rk4_step_fast(x, act, P, vc, 0.005)
+    return _per_call_us(run, samples, inner)
 
 
 def time_batch(p, sizes, budget_steps, repeats):

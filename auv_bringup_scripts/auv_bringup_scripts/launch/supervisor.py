@@ -84,19 +84,31 @@ HURRIED_SIGINT_S = 0.5
 # ---------------------------------------------------------------------------- actions
 
 @dataclass(frozen=True)
-class Start:
-    """Start child ``child``; ``setpoints`` ((fqn, value), ...) go into a parameter file."""
+class ChildAction:
+    """An action on one child; ``child`` is its name in the system."""
 
     child: str
+
+
+@dataclass(frozen=True)
+class Start(ChildAction):
+    """Start child ``child``; ``setpoints`` ((fqn, value), ...) go into a parameter file."""
+
     setpoints: tuple = ()
 
 
 @dataclass(frozen=True)
-class Signal:
+class Signal(ChildAction):
     """Send ``signal`` (``'SIGINT'``, ``'SIGTERM'`` or ``'SIGKILL'``) to the child's group."""
 
-    child: str
     signal: str
+
+
+@dataclass(frozen=True)
+class InspectBag(ChildAction):
+    """Say (:meth:`Supervisor.bag_inspected`) in what state the recorder left ``path``."""
+
+    path: str
 
 
 @dataclass(frozen=True)
@@ -104,14 +116,6 @@ class Log:
     """A line of the bringup itself."""
 
     text: str
-
-
-@dataclass(frozen=True)
-class InspectBag:
-    """Say (:meth:`Supervisor.bag_inspected`) in what state the recorder left ``path``."""
-
-    child: str
-    path: str
 
 
 @dataclass(frozen=True)

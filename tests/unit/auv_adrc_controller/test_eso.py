@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from auv_adrc_controller.eso import LinearESO, NonlinearESO, make_eso
+from tests.support.plants import stabilised_double_integrator
 
 
 @pytest.mark.parametrize('order', [1, 2])
@@ -17,23 +18,13 @@ def test_linear_eso_poles_exact(order, wo, T):
     np.testing.assert_allclose(coeffs, np.poly(np.full(order + 1, z)), atol=1e-9)
 
 
-def simulate_double_integrator(eso, dist, b=2.0, dt=0.01, n=3000, sub=10):
-    """y'' = d(t) + b u, u = known excitation + stabilising state feedback (keeps y bounded)."""
-    x = np.zeros(2)
+def simulate_double_integrator(eso, dist, b=2.0, dt=0.01, n=3000):
+    """The ESO on y'' = d(t) + b u (:func:`stabilised_double_integrator`): times, estimates."""
     eso.reset(0.0)
-    out = []
-    ts = []
-    u = 0.0
-    for k in range(n):
-        t = k * dt
-        u_next = 0.3 * math.sin(0.7 * t) - (4.0 * x[0] + 4.0 * x[1]) / b   # applied over [t, t+dt)
-        for j in range(sub):
-            tt = t + j * dt / sub
-            x = x + dt / sub * np.array([x[1], dist(tt) + b * u_next])
-        u = u_next
-        z = eso.update(x[0], u, dt)
-        out.append(z.copy())
-        ts.append(t + dt)
+    ts, out = [], []
+    for t, y, _, u in stabilised_double_integrator(dist, b, dt, n):
+        out.append(eso.update(y, u, dt).copy())
+        ts.append(t)
     return np.array(ts), np.array(out)
 
 

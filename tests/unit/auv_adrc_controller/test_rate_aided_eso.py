@@ -7,6 +7,7 @@ import pytest
 
 from auv_adrc_controller.eso import LinearESO, make_eso, RateAidedESO
 from auv_adrc_controller.loops import make_loop
+from tests.support.plants import stabilised_double_integrator
 
 
 @pytest.mark.parametrize('wo,T', [(2.0, 0.01), (20.0, 0.01), (300.0, 0.01)])
@@ -16,21 +17,14 @@ def test_poles_exact(wo, T):
     np.testing.assert_allclose(np.poly(phi), np.poly(np.full(3, math.exp(-wo * T))), atol=1e-9)
 
 
-def run_plant(eso, b=-2.0, dt=0.01, n=2000, sub=10, rate_bias=0.0):
-    """y'' = f(t) + b u with f = 0.4 + 0.3 sin(0.5 t); the ESO sees y and y' (+ ``rate_bias``)."""
-    x = np.array([0.2, 0.0])
+def run_plant(eso, b=-2.0, dt=0.01, n=2000, rate_bias=0.0):
+    """y'' = f(t) + b u with f = 0.4 + 0.3 sin(0.5 t); the ESO sees y and y' (+ ``rate_bias``).
+    Rows ``(t, y, y', f, *estimates)``."""
     eso.reset(0.0, 0.0, 0.0)
     f = lambda t: 0.4 + 0.3 * math.sin(0.5 * t)   # noqa: E731
-    rows = []
-    for k in range(n):
-        t = k * dt
-        u = 0.2 * math.sin(0.7 * t) - (4.0 * x[0] + 4.0 * x[1]) / b    # held over [t, t + dt)
-        for j in range(sub):
-            tt = t + j * dt / sub
-            x = x + dt / sub * np.array([x[1], f(tt) + b * u])
-        z = eso.update(x[0], u, dt, x[1] + rate_bias)
-        rows.append((t + dt, x[0], x[1], f(t + dt), *z))
-    return np.array(rows)
+    return np.array([(t, y, rate, f(t), *eso.update(y, u, dt, rate + rate_bias))
+                     for t, y, rate, u in stabilised_double_integrator(
+                         f, b, dt, n, x0=(0.2, 0.0), amplitude=0.2)])
 
 
 class _AngleOnly(LinearESO):

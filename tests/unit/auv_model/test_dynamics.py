@@ -100,23 +100,26 @@ def _energy_run(params, terms, x0, t_end, dt=0.01):
     return np.array(energies)
 
 
-def test_kinetic_energy_conserved_without_damping_restoring_and_input():
-    # ½νᵀMν is a first integral of M ν̇ + C(ν)ν = 0 because C is skew-symmetric.
-    terms = ModelTerms(coriolis=True, damping=False, lift=False, restoring=False, control=False)
+def _tumbling():
+    """At the origin, level, moving and turning about every axis: ν = (1.5, 0.3, -0.2, 0.8,
+    0.4, -0.5) (m/s, rad/s)."""
     x0 = np.zeros(13)
     x0[3] = 1.0
     x0[7:13] = [1.5, 0.3, -0.2, 0.8, 0.4, -0.5]
-    e = _energy_run(P0, terms, x0, 6.0)
+    return x0
+
+
+def test_kinetic_energy_conserved_without_damping_restoring_and_input():
+    # ½νᵀMν is a first integral of M ν̇ + C(ν)ν = 0 because C is skew-symmetric.
+    terms = ModelTerms(coriolis=True, damping=False, lift=False, restoring=False, control=False)
+    e = _energy_run(P0, terms, _tumbling(), 6.0)
     # RK4 at dt = 0.01 s over 6 s: relative drift ~1e-9 measured; assert 1e-7
     np.testing.assert_allclose(e, e[0], rtol=1e-7)
 
 
 def test_kinetic_energy_never_increases_with_damping():
     terms = ModelTerms(coriolis=True, damping=True, lift=False, restoring=False, control=False)
-    x0 = np.zeros(13)
-    x0[3] = 1.0
-    x0[7:13] = [1.5, 0.3, -0.2, 0.8, 0.4, -0.5]
-    e = _energy_run(P0, terms, x0, 6.0)
+    e = _energy_run(P0, terms, _tumbling(), 6.0)
     assert np.all(np.diff(e) <= 1e-9 * e[0])
     assert e[-1] < 0.5 * e[0]
 
