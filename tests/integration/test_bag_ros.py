@@ -81,6 +81,12 @@ def test_record_play_record_round_trip(procs, tmp_path):
     pub = published(procs)
     assert pub['/rt/setpoint/depth'] == 1   # transient local, recorded too
     check_independent_readers(first, pub)
+    # On rclpy's EventsExecutor (the default) as rosbag2: publish_time is the DDS source time,
+    # log_time the rmw receive time, so each sample's receipt follows its sending.
+    assert 'recorder: executor EventsExecutor' in log, log
+    early = [m for m in iter_messages(first) if m.topic.startswith('/rt')
+             and not m.publish_time < m.log_time]
+    assert not early, [(m.topic, m.publish_time, m.log_time) for m in early[:3]]
 
     procs.python('rec2', *REC, '-o', second, '-a')
     pl = procs.python('play', *PLAY, first, '--delay', '2.5')
