@@ -6,8 +6,8 @@
 #   auv bringup --record run.mcap --mission $(find-pkg-share auv_bringup_scripts)/config/missions/demo.yaml
 #
 # Nodes start in the order listed and stop in reverse (the recorder of --record starts first and
-# stops last, so it records everything and closes its file). See auv_bringup_scripts/launch/processes.py
-# for every key.
+# stops last, so it records everything and closes its file). Every key, with its default, range
+# and unit: docs/system_file.md.
 defaults:
   respawn: true          # restart a node that crashed (non-zero exit code or signal)
   respawn_delay: 0.2     # s (short: a dead controller leaves its fin neutral after cmd_timeout)

@@ -19,50 +19,9 @@ and validates the system file and returns the exact list of processes to start (
 parameter files, respawn policy, readiness); :mod:`auv_bringup_scripts.launch.orchestrate` only
 runs that list. Every validation error names the key and the line of the file.
 
-System file layout (see ``config/system.yaml`` for the shipped one)::
-
-    defaults:                 # optional; every node inherits these
-      respawn: true           # restart a node that crashed (non-zero exit or signal)
-      respawn_delay: 1.0      # s before restarting
-      max_respawns: 3         # restarts per node before it is given up
-      required: false         # a required node that dies for good ends bringup (exit 1)
-      ready_timeout: 30.0     # s for the node to appear and publish its ready_topic
-      env: {}                 # extra environment variables
-    namespace: ''             # vehicle namespace; --ns overrides, --vehicles N makes /auv1..N
-    compose: false            # true: one process per vehicle for its plant and controllers
-                              # (vehicle_container; --compose / --no-compose override)
-    vehicles:
-      spacing: {north: 0.0, east: 20.0, depth: 0.0}   # between vehicles' initial positions [m]
-    nodes:                    # started in this order, stopped in reverse
-      plant:                  # process (and default node) name
-        package: auv_model
-        executable: plant
-        params_files: ['$(find-pkg-share auv_model)/config/plant.yaml']
-        parameters: {publish_rate: 100.0}   # -p name:=value overrides (after the files)
-        remaps: {odom: odom}  # -r from:=to
-        ready_topic: odom     # ready = on the graph, publishing this, first message seen
-        ready_match: {}       # only messages whose fields match count (a list field: contains)
-        initial_position: true   # receives initial_north/east/depth with --vehicles N
-        scope: vehicle        # vehicle (namespaced, once per vehicle) or global (once)
-    recorder:                 # used by --record FILE
-      package: auv_bringup_scripts
-      executable: recorder
-      topics: all             # or a list of relative topic names (namespaced per vehicle)
-    mission_player:           # used by --mission FILE
-      package: auv_bringup_scripts
-      executable: mission_player
-    foxglove:                 # the live Foxglove view (--foxglove [PORT] turns it on too)
-      enabled: false          # true: serve on every bringup of this file
-      port: 8765              # WebSocket port (--foxglove PORT overrides)
-      host: 127.0.0.1         # address to bind; --foxglove-host overrides (0.0.0.0: every network)
-
-Instead of ``package``/``executable`` a node may give ``command: [prog, arg, ...]`` (like launch's
-ExecuteProcess; ``$(python)`` is this interpreter, ``$(dirname)`` the system file's folder);
-``--ros-args`` are appended all the same.
-
-A parameter-file entry is a path (``$(find-pkg-share pkg)`` expands to the package's share
-directory; relative paths are relative to the system file) or ``{path: ..., optional: true}`` for a
-file that may be absent.
+Every key of a system file -- its kind, default, range, unit and meaning -- is a row of the
+tables in :mod:`auv_bringup_scripts.launch.system_file`; ``docs/system_file.md`` is generated from
+them, and ``config/system.yaml`` is the shipped example.
 """
 from dataclasses import dataclass, field
 import math
@@ -72,6 +31,8 @@ import sys
 
 from auv_bringup_scripts import paths
 from auv_bringup_scripts.argtypes import did_you_mean
+from auv_bringup_scripts.launch import system_file as sf
+from auv_bringup_scripts.launch.system_file import NAME_RE as _NAME_RE, NS_RE as _NS_RE
 from auv_bringup_scripts.yaml_lines import Checker, FileProblems, LineMap, LineSeq, \
     load_yaml_with_lines
 from auv_msgs_py.yaml_numbers import FileReadError, read_text
@@ -81,26 +42,11 @@ import yaml
 __all__ = ['ProcessSpec', 'SystemFileError', 'load_system', 'build_specs',
            'default_system_file', 'format_param', 'DEFAULTS']
 
-#: Policy of a node that the system file does not override.
-DEFAULTS = {
-    'respawn': True, 'respawn_delay': 1.0, 'max_respawns': 3, 'required': False,
-    'ready_timeout': 30.0, 'env': {}, 'stop_timeout': 5.0,
-}
-
-_NODE_KEYS = {'package', 'executable', 'args', 'params_files', 'params_file', 'parameters',
-              'remaps', 'env', 'scope', 'namespace', 'respawn', 'respawn_delay', 'max_respawns',
-              'required', 'ready_topic', 'ready_match', 'ready_timeout', 'initial_position',
-              'log_level', 'stop_timeout', 'enabled', 'node_name', 'command'}
-_DEFAULT_KEYS = {'respawn', 'respawn_delay', 'max_respawns', 'required', 'ready_timeout', 'env',
-                 'stop_timeout', 'log_level'}
-_TOP_KEYS = {'version', 'defaults', 'namespace', 'vehicles', 'nodes', 'recorder', 'mission_player',
-             'foxglove', 'compose'}
+#: Policy of a node that the system file does not override (:data:`system_file.POLICY`).
+DEFAULTS = sf.policy_defaults()
 #: Process-per-node unless the system file or ``--compose`` asks for composed vehicles (the
 #: README's "Composed vehicles" says why).
-DEFAULT_COMPOSE = False
-_LOG_LEVELS = ('debug', 'info', 'warn', 'error', 'fatal')
-_NAME_RE = re.compile(r'^[A-Za-z][A-Za-z0-9_]*$')
-_NS_RE = re.compile(r'^(/[A-Za-z][A-Za-z0-9_]*)*/?$')
+DEFAULT_COMPOSE = sf.key(sf.TOP, 'compose').default
 _SUBST_RE = re.compile(r'\$\(find-pkg-share ([A-Za-z][A-Za-z0-9_]*)\)')
 
 
@@ -292,31 +238,31 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
     if not isinstance(system, dict):
         raise SystemFileError(source, [(getattr(system, 'line', 1), '',
                                         'the system file must be a mapping with a "nodes" key')])
-    ck.unknown_keys(system, _TOP_KEYS, '')
+    ck.unknown_keys(system, sf.names(sf.TOP), '')
+    sf.key(sf.TOP, 'version').read(ck, system, '')
     defaults = dict(DEFAULTS)
     dmap = ck.mapping(system, 'defaults', '', LineMap())
     if dmap is not None:
-        ck.unknown_keys(dmap, _DEFAULT_KEYS, 'defaults.')
+        ck.unknown_keys(dmap, sf.names(sf.POLICY), 'defaults.')
         defaults.update(_policy(ck, dmap, 'defaults.', defaults))
     if vehicles is not None and (not isinstance(vehicles, int) or vehicles < 1):
         ck.fail(0, '--vehicles', f'must be an integer >= 1, got {vehicles!r}')
         vehicles = None
-    file_compose = ck.boolean(system, 'compose', '', DEFAULT_COMPOSE)
+    file_compose = sf.key(sf.TOP, 'compose').read(ck, system, '')
     compose = file_compose if compose is None else bool(compose)
-    file_ns = ck.string(system, 'namespace', '', '', pattern=_NS_RE)
+    file_ns = sf.key(sf.TOP, 'namespace').read(ck, system, '')
     ns_value = namespace if namespace is not None else file_ns
     if namespace is not None and not _NS_RE.match(namespace):
         ck.fail(0, '--ns', f'must be a ROS namespace such as /auv1, got {namespace!r}')
         ns_value = ''
-    spacing = {'north': 0.0, 'east': 20.0, 'depth': 0.0}
+    spacing = {k.name: k.default for k in sf.SPACING}
     vmap = ck.mapping(system, 'vehicles', '', LineMap())
     if vmap:
         ck.unknown_keys(vmap, {'spacing'}, 'vehicles.')
         smap = ck.mapping(vmap, 'spacing', 'vehicles.', LineMap())
         if smap:
-            ck.unknown_keys(smap, set(spacing), 'vehicles.spacing.')
-            for k in spacing:
-                spacing[k] = ck.number(smap, k, 'vehicles.spacing.', default=spacing[k])
+            ck.unknown_keys(smap, sf.names(sf.SPACING), 'vehicles.spacing.')
+            spacing.update(sf.read_simple(sf.SPACING, ck, smap, 'vehicles.spacing.'))
 
     nodes = system.get('nodes')
     node_entries = []
@@ -333,16 +279,13 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
                 node_entries.append(entry)
 
     extras = {}
-    for key, exe in (('recorder', 'recorder'), ('mission_player', 'mission_player')):
+    for key, table in (('recorder', sf.RECORDER), ('mission_player', sf.MISSION_PLAYER)):
         m = ck.mapping(system, key, '', LineMap())
-        extras[key] = {'package': 'auv_bringup_scripts', 'executable': exe, 'topics': 'all',
-                       'line': ck.line_of(system, key) if key in system else 0}
+        extras[key] = {k.name: k.default for k in table}
+        extras[key]['line'] = ck.line_of(system, key) if key in system else 0
         if m:
-            allowed = {'package', 'executable', 'topics', 'stop_timeout'} if key == 'recorder' \
-                else {'package', 'executable'}
-            ck.unknown_keys(m, allowed, f'{key}.')
-            for k in ('package', 'executable'):
-                extras[key][k] = ck.string(m, k, f'{key}.', extras[key][k], pattern=_NAME_RE)
+            ck.unknown_keys(m, sf.names(table), f'{key}.')
+            extras[key].update(sf.read_simple(table, ck, m, f'{key}.'))
             if key == 'recorder':
                 t = m.get('topics', 'all')
                 if t != 'all' and not (isinstance(t, list) and t and all(
@@ -351,8 +294,6 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
                             f'must be "all" or a list of topic names, got {t!r}')
                 else:
                     extras[key]['topics'] = t
-                extras[key]['stop_timeout'] = ck.number(m, 'stop_timeout', 'recorder.', lo=0.0,
-                                                        default=10.0)
     names = {e['name'] for e in node_entries}
     for node_name, pname, value in overrides:
         if node_name != '*' and node_name not in names:
@@ -461,18 +402,8 @@ def _check_parameters(ck, entries, overrides, namespaces):
 
 
 def _policy(ck, m, prefix, base):
-    out = {}
-    for key in ('respawn', 'required'):
-        v = ck.boolean(m, key, prefix)
-        if v is not None:
-            out[key] = v
-    for key, lo in (('respawn_delay', 0.0), ('ready_timeout', 0.0), ('stop_timeout', 0.0)):
-        v = ck.number(m, key, prefix, lo=lo)
-        if v is not None:
-            out[key] = v
-    v = ck.number(m, 'max_respawns', prefix, lo=0, integer=True)
-    if v is not None:
-        out['max_respawns'] = v
+    """The run policy that mapping ``m`` (``defaults`` or a node) gives: :data:`sf.POLICY`."""
+    out = sf.read_simple(sf.POLICY, ck, m, prefix)
     env = ck.mapping(m, 'env', prefix)
     if env is not None:
         good = {}
@@ -487,10 +418,6 @@ def _policy(ck, m, prefix, base):
             else:
                 good[k] = format_param(val) if isinstance(val, bool) else str(val)
         out['env'] = {**base.get('env', {}), **good}
-    if 'log_level' in m:
-        lv = ck.string(m, 'log_level', prefix, choices=_LOG_LEVELS)
-        if lv is not None:
-            out['log_level'] = lv
     return out
 
 
@@ -505,11 +432,12 @@ def _node(ck, nodes, name, node, defaults, resolver, share_dir, base_dir):
         ck.fail(line, f'nodes.{name}',
                 f'must be a mapping with package and executable, got {node!r}')
         return None
-    ck.unknown_keys(node, _NODE_KEYS, prefix)
-    if ck.boolean(node, 'enabled', prefix, True) is False:
+    ck.unknown_keys(node, sf.names(sf.NODE), prefix)
+    own = {k.name: k for k in sf.NODE_OWN}
+    if own['enabled'].read(ck, node, prefix) is False:
         return None
     entry = {'name': name, 'line': line, 'prefix': None}
-    entry['node_name'] = ck.string(node, 'node_name', prefix, name, pattern=_NAME_RE)
+    entry['node_name'] = own['node_name'].read(ck, node, prefix, name)
     if 'command' in node:
         # any program, like launch's ExecuteProcess; $(python), $(dirname), $(find-pkg-share p)
         cmd = node['command']
@@ -532,9 +460,8 @@ def _node(ck, nodes, name, node, defaults, resolver, share_dir, base_dir):
         for key in ('package', 'executable'):
             if key not in node:
                 ck.fail(node.line, f'{prefix}{key}', 'missing (or give a command list)')
-        entry['package'] = ck.string(node, 'package', prefix, pattern=_NAME_RE)
-        entry['executable'] = ck.string(node, 'executable', prefix,
-                                        pattern=re.compile(r'^[\w.-]+$'))
+        entry['package'] = own['package'].read(ck, node, prefix)
+        entry['executable'] = own['executable'].read(ck, node, prefix)
         if entry['package'] and entry['executable']:
             try:
                 entry['prefix'] = list(resolver(entry['package'], entry['executable']))
@@ -543,12 +470,12 @@ def _node(ck, nodes, name, node, defaults, resolver, share_dir, base_dir):
     pol = dict(defaults)
     pol.update(_policy(ck, node, prefix, defaults))
     entry['policy'] = pol
-    entry['scope'] = ck.string(node, 'scope', prefix, 'vehicle', choices=('vehicle', 'global'))
-    entry['namespace'] = ck.string(node, 'namespace', prefix, '', pattern=_NS_RE)
+    entry['scope'] = own['scope'].read(ck, node, prefix)
+    entry['namespace'] = own['namespace'].read(ck, node, prefix)
     if entry['namespace'] and entry['scope'] != 'global':
         ck.fail(ck.line_of(node, 'namespace'), f'{prefix}namespace',
                 'only global nodes have a fixed namespace (vehicle nodes take --ns)')
-    entry['initial_position'] = ck.boolean(node, 'initial_position', prefix, False)
+    entry['initial_position'] = own['initial_position'].read(ck, node, prefix)
     rt = node.get('ready_topic', '')
     if rt is None:
         rt = ''
@@ -754,7 +681,7 @@ def _recorder_spec(ck, conf, record, namespaces, resolver, defaults, overwrite=F
         name='recorder', argv=tuple(argv), env=dict(defaults['env']), package=conf['package'],
         executable=conf['executable'], node_name='recorder', namespace='/', respawn=False,
         max_respawns=0, required=False, ready_timeout=defaults['ready_timeout'],
-        stop_timeout=conf.get('stop_timeout', 10.0), kind='recorder')
+        stop_timeout=conf['stop_timeout'], kind='recorder')
 
 
 def _mission_spec(ck, conf, mission, ns, label, resolver, exit_when_done, defaults, log_level,
@@ -786,26 +713,18 @@ def _foxglove_conf(ck, system, port, host):
     The ``foxglove`` key merged with ``--foxglove [PORT]`` / ``--foxglove-host``; ``None`` if
     the live view is off.
     """
-    from auv_bringup_scripts.foxglove_bridge import DEFAULT_HOST, DEFAULT_PORT
-    conf = {'package': 'auv_bringup_scripts', 'executable': 'foxglove_bridge',
-            'port': DEFAULT_PORT, 'host': DEFAULT_HOST, 'enabled': False,
-            'line': ck.line_of(system, 'foxglove') if 'foxglove' in system else 0}
+    conf = {k.name: k.default for k in sf.FOXGLOVE}
+    conf['line'] = ck.line_of(system, 'foxglove') if 'foxglove' in system else 0
     m = ck.mapping(system, 'foxglove', '', LineMap())
     if m:
-        ck.unknown_keys(m, {'package', 'executable', 'enabled', 'port', 'host'}, 'foxglove.')
-        for k in ('package', 'executable'):
-            conf[k] = ck.string(m, k, 'foxglove.', conf[k], pattern=_NAME_RE)
-        conf['enabled'] = ck.boolean(m, 'enabled', 'foxglove.', False)
-        conf['port'] = ck.number(m, 'port', 'foxglove.', lo=0, hi=65535, integer=True,
-                                 default=conf['port'])
-        conf['host'] = ck.string(m, 'host', 'foxglove.', conf['host'],
-                                 pattern=re.compile(r'^[\w.:-]+$'))
+        ck.unknown_keys(m, sf.names(sf.FOXGLOVE), 'foxglove.')
+        conf.update(sf.read_simple(sf.FOXGLOVE, ck, m, 'foxglove.'))
     if port is not None:
         if not isinstance(port, int) or isinstance(port, bool) or not 0 <= port <= 65535:
             ck.fail(0, '--foxglove', f'must be a port number 0..65535, got {port!r}')
         conf['enabled'], conf['port'] = True, port
     if host is not None:
-        if not isinstance(host, str) or not re.match(r'^[\w.:-]+$', host):
+        if not isinstance(host, str) or not sf.HOST_RE.match(host):
             ck.fail(0, '--foxglove-host', f'must be a host name or address, got {host!r}')
         conf['host'] = host
     return conf if conf['enabled'] else None

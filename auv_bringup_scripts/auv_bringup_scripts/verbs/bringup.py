@@ -59,7 +59,8 @@ def _vehicles(text):
 
 def add_arguments(parser):
     parser.add_argument('system', nargs='?', default=None,
-                        help='system file (default: auv_bringup_scripts/config/system.yaml)')
+                        help='system file (default: auv_bringup_scripts/config/system.yaml; '
+                        'every key with its default, range and unit: docs/system_file.md)')
     parser.add_argument('--record', metavar='OUT.mcap', help='record every topic to this file')
     parser.add_argument('--overwrite', action='store_true', help='let --record replace a file')
     parser.add_argument('--mission', metavar='MISSION.yaml', help='run this mission')

@@ -8,7 +8,8 @@ import pytest
 
 from auv_bringup_scripts import cli
 from auv_bringup_scripts.launch import processes
-from auv_bringup_scripts.launch.processes import build_specs, SystemFileError
+from auv_bringup_scripts.launch.processes import (build_specs, default_system_file, load_system,
+                                                  SystemFileError)
 from auv_bringup_scripts.yaml_lines import load_yaml_with_lines
 
 
@@ -462,3 +463,46 @@ def test_parameter_files_are_checked_with_their_lines(tmp_path):
     err = errors_of(text, tmp_path=tmp_path)
     assert str(err) == (f'{tmp_path}/system.yaml:5: nodes.depth_controller.params_files[0]: '
                         f'{f}:4: omega_o: omega_o (2.0) must exceed omega_c (3.0)')
+
+
+def test_system_file_reference_is_the_generated_text():
+    """docs/system_file.md is the tables of launch/system_file.py, so no key's default, range or
+    meaning can go stale there (regenerate with ``python -m
+    auv_bringup_scripts.launch.system_file > docs/system_file.md``)."""
+    import pathlib
+    from auv_bringup_scripts.launch import system_file
+    root = pathlib.Path(__file__).resolve().parents[3]
+    assert (root / 'docs' / 'system_file.md').read_text() == system_file.reference()
+
+
+def test_every_key_of_the_shipped_system_file_is_a_table_row():
+    from auv_bringup_scripts.launch import system_file as sf
+    system = load_system(default_system_file())
+    assert set(system) <= sf.names(sf.TOP)
+    assert set(system['defaults']) <= sf.names(sf.POLICY)
+    for node in system['nodes'].values():
+        assert set(node) <= sf.names(sf.NODE)
+    for section, table in (('recorder', sf.RECORDER), ('mission_player', sf.MISSION_PLAYER),
+                           ('foxglove', sf.FOXGLOVE)):
+        shipped = dict(system[section])
+        assert set(shipped) <= sf.names(table)
+        # the shipped values of these sections are the tables' defaults
+        assert shipped == {k: v for k, v in {r.name: r.default for r in table}.items()
+                           if k in shipped}, section
+    assert processes.DEFAULTS == {'respawn': True, 'respawn_delay': 1.0, 'max_respawns': 3,
+                                  'required': False, 'ready_timeout': 30.0, 'env': {},
+                                  'stop_timeout': 5.0}
+
+
+def test_a_policy_value_outside_its_row_is_refused_with_its_line():
+    text = ('defaults:\n  respawn_delay: -1\n  max_respawns: 1.5\n  log_level: loud\n'
+            'nodes:\n  plant: {package: auv_model, executable: plant, ready_timeout: -2}\n')
+    with pytest.raises(SystemFileError) as exc:
+        build_specs(load_yaml_with_lines(text, 'sys.yaml'), 'sys.yaml',
+                    resolver=lambda p, e: ['x'])
+    errors = {key: (line, msg) for line, key, msg in exc.value.errors}
+    assert errors['defaults.respawn_delay'] == (2, 'must be a finite number >= 0.0, got -1')
+    assert errors['defaults.max_respawns'] == (3, 'must be an integer >= 0, got 1.5')
+    assert errors['defaults.log_level'][0] == 4
+    assert 'debug, info, warn, error, fatal' in errors['defaults.log_level'][1]
+    assert errors['nodes.plant.ready_timeout'][0] == 6
