@@ -40,13 +40,34 @@ from auv_msgs_py.yaml_numbers import FileReadError, read_text
 import yaml
 
 __all__ = ['ProcessSpec', 'SystemFileError', 'load_system', 'build_specs',
-           'default_system_file', 'format_param', 'DEFAULTS']
+           'default_system_file', 'format_param', 'DEFAULTS', 'compose_default', 'COMPOSE_ENV']
 
 #: Policy of a node that the system file does not override (:data:`system_file.POLICY`).
 DEFAULTS = sf.policy_defaults()
 #: Process-per-node unless the system file or ``--compose`` asks for composed vehicles (the
 #: README's "Composed vehicles" says why).
 DEFAULT_COMPOSE = sf.key(sf.TOP, 'compose').default
+#: ``AUV_COMPOSE=1`` (or ``true``/``yes``/``on``; ``0``/``false``/``no``/``off``) sets the default
+#: of a system file without a ``compose`` key; ``--compose`` / ``--no-compose`` still win.
+COMPOSE_ENV = 'AUV_COMPOSE'
+
+
+def compose_default(environ=None):
+    """
+    Whether vehicles are composed when neither the command line nor the system file says:
+    :data:`COMPOSE_ENV`, else :data:`DEFAULT_COMPOSE`. ValueError for a value that is not a yes
+    or a no.
+    """
+    text = (os.environ if environ is None else environ).get(COMPOSE_ENV, '').strip().lower()
+    if not text:
+        return DEFAULT_COMPOSE
+    if text in ('1', 'true', 'yes', 'on'):
+        return True
+    if text in ('0', 'false', 'no', 'off'):
+        return False
+    raise ValueError(f'{COMPOSE_ENV}={text!r}: must be 1/true/yes/on or 0/false/no/off')
+
+
 _SUBST_RE = re.compile(r'\$\(find-pkg-share ([A-Za-z][A-Za-z0-9_]*)\)')
 
 
@@ -219,7 +240,7 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
         ``--compose`` / ``--no-compose``: run each vehicle's composable nodes (plant and
         controllers, :data:`auv_bringup_scripts.nodes.vehicle_container.COMPOSABLE`) as one
         ``vehicle_container`` process; None: the file's ``compose`` key (default
-        :data:`DEFAULT_COMPOSE`).
+        :func:`compose_default`: ``AUV_COMPOSE``, else :data:`DEFAULT_COMPOSE`).
     resolver : callable, optional
         ``(package, executable) -> argv prefix``; defaults to the installed entry points.
     share_dir : callable, optional
@@ -248,7 +269,12 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
     if vehicles is not None and (not isinstance(vehicles, int) or vehicles < 1):
         ck.fail(0, '--vehicles', f'must be an integer >= 1, got {vehicles!r}')
         vehicles = None
-    file_compose = sf.key(sf.TOP, 'compose').read(ck, system, '')
+    try:
+        unset = compose_default()
+    except ValueError as err:
+        ck.fail(0, COMPOSE_ENV, str(err))
+        unset = DEFAULT_COMPOSE
+    file_compose = sf.key(sf.TOP, 'compose').read(ck, system, '', unset)
     compose = file_compose if compose is None else bool(compose)
     file_ns = sf.key(sf.TOP, 'namespace').read(ck, system, '')
     ns_value = namespace if namespace is not None else file_ns

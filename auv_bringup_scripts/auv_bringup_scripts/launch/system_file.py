@@ -187,7 +187,8 @@ TOP = (
     Key('namespace', 'string', '', 'the vehicle namespace; --ns overrides, --vehicles N makes '
         '<ns>/auv1 ... <ns>/auvN', pattern=NS_RE),
     Key('compose', 'bool', False, "true: each vehicle's plant and controllers run as one "
-        'vehicle_container process (--compose / --no-compose override)'),
+        'vehicle_container process (--compose / --no-compose override; without the key, '
+        'AUV_COMPOSE=1 in the environment composes)'),
     Key('vehicles', 'section', None, 'spacing: the table "vehicles.spacing"'),
     Key('nodes', 'section', None, 'name -> node (table "nodes.NAME"), started in this order and '
         'stopped in reverse'),

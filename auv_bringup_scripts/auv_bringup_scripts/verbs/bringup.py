@@ -87,7 +87,7 @@ def add_arguments(parser):
                         help="run each vehicle's plant and controllers as nodes of one process "
                         '(vehicle_container, one executor; respawned as a unit); --no-compose: '
                         "one process per node (default: the system file's compose key, else "
-                        'off)')
+                        'AUV_COMPOSE=1 in the environment, else off)')
     parser.add_argument('--dry-run', action='store_true',
                         help='validate and print the process list, start nothing')
 

@@ -506,3 +506,19 @@ def test_a_policy_value_outside_its_row_is_refused_with_its_line():
     assert errors['defaults.log_level'][0] == 4
     assert 'debug, info, warn, error, fatal' in errors['defaults.log_level'][1]
     assert errors['nodes.plant.ready_timeout'][0] == 6
+
+
+def test_auv_compose_sets_the_default_of_a_file_without_the_key(monkeypatch):
+    path = processes.default_system_file()
+    system = processes.load_system(path)
+    monkeypatch.setenv('AUV_COMPOSE', '1')
+    assert [s.name for s in build_specs(system, path, resolver=fake_resolver)] == ['vehicle']
+    assert len(build_specs(system, path, resolver=fake_resolver, compose=False)) == 4  # flag wins
+    keyed = dict(system, compose=False)                                            # file wins
+    assert len(build_specs(keyed, path, resolver=fake_resolver)) == 4
+    monkeypatch.setenv('AUV_COMPOSE', 'off')
+    assert len(build_specs(system, path, resolver=fake_resolver)) == 4
+    monkeypatch.setenv('AUV_COMPOSE', 'sometimes')
+    with pytest.raises(SystemFileError) as exc:
+        build_specs(system, path, resolver=fake_resolver)
+    assert "AUV_COMPOSE='sometimes': must be 1/true/yes/on or 0/false/no/off" in str(exc.value)
