@@ -406,7 +406,21 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
     print(f'{found.group(0)}: cruise {cruise:.1f}, applied at resume {applied[stamp]:.1f}, '
           f'first command {first:.1f} rad/s')
     assert abs(first - applied[stamp]) < 0.05 * applied[stamp], (first, applied[stamp])
-    assert min(v for _, v in cmds[i:i + 100]) > 0.5 * applied[stamp]
+    after = cmds[i:i + 100]
+    low = min(v for _, v in after)
+    # On a failure say what happened, not only that it did (run 5 of the stop-20 streak: a dip to
+    # 0.4998 x the applied value within the second after the resume, cause not yet known): each
+    # command with its stamp after the resume, the value the plant applied at that step and the
+    # surge speed, and the speed controller's own lines about the gap.
+    surge = {convert.stamp_to_ns(m.header.stamp): m.twist.twist.linear.x
+             for _, m in probe.received(topics.ODOM_GROUND_TRUTH)}
+    nan = float('nan')
+    trail = [f'{(s - stamp) * 1e-6:+.0f} ms: cmd {v:.1f}, applied {applied.get(s, nan):.1f}, '
+             f'u {surge.get(s, nan):.3f}' for s, v in after]
+    own = [ln for ln in log.splitlines() if 'speed_controller' in ln and (
+        'gap' in ln or 'FAILSAFE' in ln or 'in control' in ln or 'fresh odom' in ln)]
+    assert low > 0.5 * applied[stamp], '\n'.join(
+        [f'lowest command {low:.1f} < half the applied {applied[stamp]:.1f}'] + own[-8:] + trail)
 
 
 @pytest.mark.parametrize('stall_s, skipped_s', [(0.5, 0.0), (1.5, 0.5)])
