@@ -403,11 +403,11 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
              if cmds[i][0] > last_before + STATE_TIMEOUT * 1e9 and cmds[i][1] != 0.0)
     stamp, first = cmds[i]
     applied = {s: v for _, s, v in joint_series(probe, topics.ACTUATORS_STATE, 'propeller')}
-    print(f'{found.group(0)}: cruise {cruise:.1f}, applied at resume {applied[stamp]:.1f}, '
-          f'first command {first:.1f} rad/s')
-    assert abs(first - applied[stamp]) < 0.05 * applied[stamp], (first, applied[stamp])
     after = cmds[i:i + 100]
     low = min(v for _, v in after)
+    print(f'{found.group(0)}: cruise {cruise:.1f}, applied at resume {applied[stamp]:.1f}, '
+          f'first command {first:.1f}, lowest in the next 100 {low:.1f} rad/s')
+    assert abs(first - applied[stamp]) < 0.05 * applied[stamp], (first, applied[stamp])
     # On a failure say what happened, not only that it did (run 5 of the stop-20 streak: a dip to
     # 0.4998 x the applied value within the second after the resume, cause not yet known): each
     # command with its stamp after the resume, the value the plant applied at that step and the
