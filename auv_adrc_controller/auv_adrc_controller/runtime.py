@@ -42,9 +42,13 @@ The three controller nodes and the headless simulator ``auv sim`` both drive a l
   draining two backlogs after a stall may hold an older or a newer one. Once stamped applied values
   are seen (:meth:`LoopRuntime.set_applied` with ``stamp_ns``), a reset whose value has not arrived
   yet is *held*: :meth:`LoopRuntime.on_state` returns None for it and for the states after it,
-  until the value of its step (or a later one) arrives; then the held steps are answered in order
-  (:meth:`LoopRuntime.take_answers`). At most :attr:`LoopRuntime.MAX_HELD` states are held (one
-  backlog's depth): then the reset takes the newest value not after its step.
+  until the value of its step (or a later one) arrives; then the loop resets at the first held
+  step whose own value is known -- the older held steps, whose values the backlog no longer holds,
+  are dropped -- and answers the held steps from there in order
+  (:meth:`LoopRuntime.take_answers`). At most :attr:`LoopRuntime.MAX_HELD` states are held (three
+  backlogs' depth: rclpy's EventsExecutor drains one subscription's whole backlog, and what
+  arrives meanwhile, before the next one's); then the reset takes the newest value not after its
+  step.
 """
 import collections
 import functools
@@ -137,8 +141,9 @@ class LoopRuntime:
 
     #: Stamped applied values kept for matching resets (a 10-deep backlog of each topic fits).
     APPLIED_HISTORY = 64
-    #: States held at most while a reset waits for its applied value (the STATE QoS depth).
-    MAX_HELD = 10
+    #: States held at most while a reset waits for its applied value (three times the STATE QoS
+    #: depth: a drained odom backlog and what arrives while the node drains it).
+    MAX_HELD = 30
 
     def set_applied(self, value, stamp_ns=None):
         """
@@ -178,14 +183,15 @@ class LoopRuntime:
 
     def _release(self):
         """
-        Reset at the first held step with the best applied value known for it, then answer
-        every held step in order.
+        Reset at the first held step whose own applied value is known (else at the first held
+        step, with the best value known for it), then answer the held steps from there in order.
         """
         held, self.pending = self.pending, []
-        stamp_ns, state, _ = held[0]
+        k = next((i for i, (s, _, _) in enumerate(held) if s in self.applied_at), 0)
+        stamp_ns, state, _ = held[k]
         self._reset(state, self.applied_for(stamp_ns), stamp_ns)
         self.needs_reset = False
-        self.answers.extend((s, self._update(st, dt)) for s, st, dt in held)
+        self.answers.extend((s, self._update(st, dt)) for s, st, dt in held[k:])
 
     def _reset(self, state, applied=None, stamp_ns=None):
         command = self.applied if applied is None else applied

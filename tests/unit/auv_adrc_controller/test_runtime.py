@@ -205,19 +205,22 @@ def drain_backlog(rt, order, odom, act):
     return answered
 
 
-@pytest.mark.parametrize('order', ['aoaoaoao', 'oaoaoaoa', 'ooooaaaa', 'aaaaoooo', 'oaaoaoao'])
+@pytest.mark.parametrize('order', ['aoaoaoao', 'oaoaoaoa', 'ooooaaaa', 'aaaaoooo', 'oaaoaoao',
+                                   'o' * 14 + 'a' * 14])
 def test_a_gap_reset_takes_the_applied_value_of_its_own_step_whatever_the_drain_order(order):
     """After a stall a node drains two backlogs: the plant had neutralised the silent loop's
     propeller (cmd_timeout), so each step's applied speed differs. The reset must start from the
     speed of the step it answers, not from whichever actuators/state came through first (seen in
-    CI: 151.0 applied before the gap, 101.4 at the step answered)."""
+    CI: 151.0 applied before the gap, 101.4 at the step answered). rclpy's EventsExecutor drains a
+    whole backlog of odometry before the actuators/state one: more states than one backlog's depth
+    before the first applied value (seen: reset from 140.6 where the plant applied 96.3)."""
     rt, loop = runtime('speed')
     rt.set_setpoint(1.5)
     rt.set_applied(151.0, 0)
     rt.on_state(0, state(), 0.0)
     rt.set_applied(151.0, 10 * MS)
     rt.on_state(10 * MS, state(), 0.01)
-    steps = [610 + 10 * k for k in range(4)]
+    steps = [610 + 10 * k for k in range(len(order) // 2)]
     applied = {s * MS: 101.4 - 3.0 * k for k, s in enumerate(steps)}
     odom = [(s * MS, state(), 1.0 + 0.001 * k) for k, s in enumerate(steps)]
     act = [(s * MS, applied[s * MS]) for s in steps]
@@ -226,11 +229,30 @@ def test_a_gap_reset_takes_the_applied_value_of_its_own_step_whatever_the_drain_
     assert list(answered) == [s * MS for s in steps]     # every step answered, once, in order
     assert loop.resets[-1] == applied[steps[0] * MS]     # the first state after the gap's own
     assert rt.last_reset == (steps[0] * MS, applied[steps[0] * MS])  # what the node logs
-    assert [dt for _, dt in loop.updates[-4:]] == pytest.approx([0.01] * 4)
+    assert [dt for _, dt in loop.updates[-len(steps):]] == pytest.approx([0.01] * len(steps))
     assert not rt.pending
 
 
-def test_a_held_reset_waits_one_backlog_at_most():
+def test_a_gap_reset_whose_own_value_left_the_backlog_takes_the_first_held_step_with_one():
+    """The actuators/state backlog kept only the newest values (keep-last): the oldest held
+    states have none. The reset starts at the first held step whose own value arrives, with it,
+    not at the oldest with the value applied before the gap."""
+    rt, loop = runtime('speed')
+    rt.set_setpoint(1.5)
+    rt.set_applied(151.0, 10 * MS)
+    rt.on_state(10 * MS, state(), 0.01)
+    steps = [(610 + 10 * k) * MS for k in range(14)]
+    for k, s in enumerate(steps):
+        assert rt.on_state(s, state(), 1.0 + 0.001 * k) is None   # held: no value yet
+    for k, s in enumerate(steps[4:]):                            # the first 4 values were lost
+        rt.set_applied(97.0 - k, s)
+    answered = rt.take_answers()
+    assert [s for s, _ in answered] == steps[4:]                 # from the reset step on
+    assert rt.last_reset == (steps[4], 97.0) and loop.resets[-1] == 97.0
+    assert not rt.pending
+
+
+def test_a_held_reset_waits_three_backlogs_at_most():
     """No actuators/state for the reset step (lost, or a navigation source that publishes none):
     after MAX_HELD states the reset takes the newest earlier value and every held step is
     answered."""
@@ -245,7 +267,7 @@ def test_a_held_reset_waits_one_backlog_at_most():
     assert all(rt.on_state(s, state(), 5.1) is None for s in stamps)
     assert [s for s, _ in rt.take_answers()] == stamps and loop.resets[-1] == NEUTRAL
     assert rt.last_reset == (stamps[0], NEUTRAL)
-    assert rt.on_state(30 * MS, state(), 5.11) == 1.0 and not rt.pending
+    assert rt.on_state(stamps[-1] + 10 * MS, state(), 5.11) == 1.0 and not rt.pending
 
 
 def test_without_stamped_applied_values_nothing_is_held():
