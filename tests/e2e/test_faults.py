@@ -407,11 +407,9 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
     low = min(v for _, v in after)
     print(f'{found.group(0)}: cruise {cruise:.1f}, applied at resume {applied[stamp]:.1f}, '
           f'first command {first:.1f}, lowest in the next 100 {low:.1f} rad/s')
-    assert abs(first - applied[stamp]) < 0.05 * applied[stamp], (first, applied[stamp])
-    # On a failure say what happened, not only that it did (run 5 of the stop-20 streak: a dip to
-    # 0.4998 x the applied value within the second after the resume, cause not yet known): each
-    # command with its stamp after the resume, the value the plant applied at that step and the
-    # surge speed, and the speed controller's own lines about the gap.
+    # On a failure say what happened, not only that it did: each command of the second after the
+    # resume with its stamp, the value the plant applied at that step and the surge speed, and
+    # the speed controller's own lines about the gap (two failures seen, one of each check).
     surge = {convert.stamp_to_ns(m.header.stamp): m.twist.twist.linear.x
              for _, m in probe.received(topics.ODOM_GROUND_TRUTH)}
     nan = float('nan')
@@ -419,6 +417,8 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
              f'u {surge.get(s, nan):.3f}' for s, v in after]
     own = [ln for ln in log.splitlines() if 'speed_controller' in ln and (
         'gap' in ln or 'FAILSAFE' in ln or 'in control' in ln or 'fresh odom' in ln)]
+    assert abs(first - applied[stamp]) < 0.05 * applied[stamp], '\n'.join(
+        [f'first command {first:.1f} vs applied {applied[stamp]:.1f}'] + own[-8:] + trail)
     assert low > 0.5 * applied[stamp], '\n'.join(
         [f'lowest command {low:.1f} < half the applied {applied[stamp]:.1f}'] + own[-8:] + trail)
 
