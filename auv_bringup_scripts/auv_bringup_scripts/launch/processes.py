@@ -746,8 +746,9 @@ def _foxglove_conf(ck, system, port, host):
         ck.unknown_keys(m, sf.names(sf.FOXGLOVE), 'foxglove.')
         conf.update(sf.read_simple(sf.FOXGLOVE, ck, m, 'foxglove.'))
     if port is not None:
-        if not isinstance(port, int) or isinstance(port, bool) or not 0 <= port <= 65535:
-            ck.fail(0, '--foxglove', f'must be a port number 0..65535, got {port!r}')
+        row = sf.key(sf.FOXGLOVE, 'port')   # the file's key and the flag share one range
+        if not isinstance(port, int) or isinstance(port, bool) or not row.low <= port <= row.high:
+            ck.fail(0, '--foxglove', f'must be a port number {row.low}..{row.high}, got {port!r}')
         conf['enabled'], conf['port'] = True, port
     if host is not None:
         if not isinstance(host, str) or not sf.HOST_RE.match(host):
