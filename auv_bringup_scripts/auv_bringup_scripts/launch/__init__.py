@@ -17,6 +17,9 @@
 * :mod:`.processes` -- the system file as data: ``system.yaml`` -> the exact list of
   :class:`~.processes.ProcessSpec` to start (argv, environment, parameter files, respawn policy,
   readiness), every validation error with its key and line.
+* :mod:`.node_entry` -- one ``nodes.NAME`` section -> a validated
+  :class:`~.node_entry.NodeEntry` (program, run policy, parameters, files, remaps, readiness) and
+  the check of every entry's parameters; :mod:`.processes` turns entries into processes.
 * :mod:`.param_check` -- the nodes' parameters given on the command line (``--set``), in the
   system file and in ROS parameter files, checked against what the nodes declare before
   anything starts (``file:line`` errors).

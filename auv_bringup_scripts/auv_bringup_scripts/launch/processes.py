@@ -23,52 +23,27 @@ Every key of a system file -- its kind, default, range, unit and meaning -- is a
 tables in :mod:`auv_bringup_scripts.launch.system_file`; ``docs/system_file.md`` is generated from
 them, and ``config/system.yaml`` is the shipped example.
 """
+import collections
 from dataclasses import dataclass, field
-import math
 import os
-import re
 import sys
 
 from auv_bringup_scripts import paths
 from auv_bringup_scripts.argtypes import did_you_mean
 from auv_bringup_scripts.launch import system_file as sf
-from auv_bringup_scripts.launch.system_file import NAME_RE as _NAME_RE, NS_RE as _NS_RE
-from auv_bringup_scripts.yaml_lines import Checker, FileProblems, LineMap, LineSeq, \
-    load_yaml_with_lines
+from auv_bringup_scripts.launch.node_entry import check_parameters, format_param, read_node, \
+    read_policy
+from auv_bringup_scripts.yaml_lines import Checker, FileProblems, LineMap, load_yaml_with_lines
 from auv_msgs_py.yaml_numbers import FileReadError, read_text
 
-import yaml
-
 __all__ = ['ProcessSpec', 'SystemFileError', 'load_system', 'build_specs',
-           'default_system_file', 'format_param', 'DEFAULTS', 'compose_default', 'COMPOSE_ENV']
+           'default_system_file', 'format_param', 'DEFAULTS', 'DEFAULT_COMPOSE']
 
 #: Policy of a node that the system file does not override (:data:`system_file.POLICY`).
 DEFAULTS = sf.policy_defaults()
 #: Process-per-node unless the system file or ``--compose`` asks for composed vehicles (the
 #: README's "Composed vehicles" says why).
 DEFAULT_COMPOSE = sf.key(sf.TOP, 'compose').default
-#: ``AUV_COMPOSE=1`` (or ``true``/``yes``/``on``; ``0``/``false``/``no``/``off``) sets the default
-#: of a system file without a ``compose`` key; ``--compose`` / ``--no-compose`` still win.
-COMPOSE_ENV = 'AUV_COMPOSE'
-
-
-def compose_default(environ=None):
-    """
-    Whether vehicles are composed when neither the command line nor the system file says:
-    :data:`COMPOSE_ENV`, else :data:`DEFAULT_COMPOSE`. ValueError for a value that is not a yes
-    or a no.
-    """
-    text = (os.environ if environ is None else environ).get(COMPOSE_ENV, '').strip().lower()
-    if not text:
-        return DEFAULT_COMPOSE
-    if text in ('1', 'true', 'yes', 'on'):
-        return True
-    if text in ('0', 'false', 'no', 'off'):
-        return False
-    raise ValueError(f'{COMPOSE_ENV}={text!r}: must be 1/true/yes/on or 0/false/no/off')
-
-
-_SUBST_RE = re.compile(r'\$\(find-pkg-share ([A-Za-z][A-Za-z0-9_]*)\)')
 
 
 class SystemFileError(FileProblems):
@@ -136,28 +111,6 @@ def default_system_file():
     return os.path.join(paths.share_dir('auv_bringup_scripts'), 'config', 'system.yaml')
 
 
-def format_param(value):
-    """A ``-p name:=value`` value written as rcl parses it (YAML), e.g. ``1.0``, ``'10'``."""
-    if isinstance(value, bool):
-        return 'true' if value else 'false'
-    if isinstance(value, float):
-        return repr(value)
-    if isinstance(value, int):
-        return str(value)
-    text = yaml.safe_dump(_plain(value), default_flow_style=True, width=10 ** 6).strip()
-    if text.endswith('\n...'):
-        text = text[:-4]
-    return text.removesuffix('...').strip()
-
-
-def _plain(v):
-    if isinstance(v, dict):
-        return {k: _plain(x) for k, x in v.items()}
-    if isinstance(v, list):
-        return [_plain(x) for x in v]
-    return v
-
-
 def load_system(path):
     """Read and parse a system file (validation happens in :func:`build_specs`)."""
     try:
@@ -170,12 +123,6 @@ def load_system(path):
 
 def _default_resolver(package, executable):
     return paths.find_executable(package, executable)
-
-
-def _expand(text, share_dir):
-    def sub(m):
-        return share_dir(m.group(1))
-    return _SUBST_RE.sub(sub, text)
 
 
 def _vehicle_namespaces(namespace, vehicles):
@@ -196,7 +143,8 @@ def _label(ns, name, multi):
 def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, record=None,
                 mission=None, exit_when_done=False, resolver=None, share_dir=None,
                 log_level=None, base_dir=None, overwrite=False, overrides=(), sim_time=False,
-                foxglove=None, foxglove_host=None, compose=None):
+                foxglove=None, foxglove_host=None, compose=None,
+                compose_if_unset=DEFAULT_COMPOSE):
     """
     Validate a parsed system file and turn it into the ordered list of processes to run.
 
@@ -240,7 +188,10 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
         ``--compose`` / ``--no-compose``: run each vehicle's composable nodes (plant and
         controllers, :data:`auv_bringup_scripts.nodes.vehicle_container.COMPOSABLE`) as one
         ``vehicle_container`` process; None: the file's ``compose`` key (default
-        :func:`compose_default`: ``AUV_COMPOSE``, else :data:`DEFAULT_COMPOSE`).
+        ``compose_if_unset``).
+    compose_if_unset : bool
+        Whether vehicles are composed when neither ``compose`` nor the file says (the CLI
+        passes ``AUV_COMPOSE``'s value here; default :data:`DEFAULT_COMPOSE`).
     resolver : callable, optional
         ``(package, executable) -> argv prefix``; defaults to the installed entry points.
     share_dir : callable, optional
@@ -265,20 +216,15 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
     dmap = ck.mapping(system, 'defaults', '', LineMap())
     if dmap is not None:
         ck.unknown_keys(dmap, sf.names(sf.POLICY), 'defaults.')
-        defaults.update(_policy(ck, dmap, 'defaults.', defaults))
+        defaults.update(read_policy(ck, dmap, 'defaults.', defaults))
     if vehicles is not None and (not isinstance(vehicles, int) or vehicles < 1):
         ck.fail(0, '--vehicles', f'must be an integer >= 1, got {vehicles!r}')
         vehicles = None
-    try:
-        unset = compose_default()
-    except ValueError as err:
-        ck.fail(0, COMPOSE_ENV, str(err))
-        unset = DEFAULT_COMPOSE
-    file_compose = sf.key(sf.TOP, 'compose').read(ck, system, '', unset)
+    file_compose = sf.key(sf.TOP, 'compose').read(ck, system, '', bool(compose_if_unset))
     compose = file_compose if compose is None else bool(compose)
     file_ns = sf.key(sf.TOP, 'namespace').read(ck, system, '')
     ns_value = namespace if namespace is not None else file_ns
-    if namespace is not None and not _NS_RE.match(namespace):
+    if namespace is not None and not sf.NS_RE.match(namespace):
         ck.fail(0, '--ns', f'must be a ROS namespace such as /auv1, got {namespace!r}')
         ns_value = ''
     spacing = {k.name: k.default for k in sf.SPACING}
@@ -299,8 +245,8 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
         ck.fail(ck.line_of(system, 'nodes'), 'nodes',
                 'must be a non-empty mapping of node name -> settings')
     else:
-        for name, node in nodes.items():
-            entry = _node(ck, nodes, name, node, defaults, resolver, share_dir, base_dir)
+        for name in nodes:
+            entry = read_node(ck, nodes, name, defaults, resolver, share_dir, base_dir)
             if entry is not None:
                 node_entries.append(entry)
 
@@ -320,21 +266,20 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
                             f'must be "all" or a list of topic names, got {t!r}')
                 else:
                     extras[key]['topics'] = t
-    names = {e['name'] for e in node_entries}
+    names = {e.name for e in node_entries}
     for node_name, pname, value in overrides:
         if node_name != '*' and node_name not in names:
             ck.fail(0, f'--set {node_name}.{pname}', f'no node {node_name!r} in this system'
                     f'{did_you_mean(node_name, names)} (nodes: {", ".join(sorted(names))}, '
                     'or * for all)')
     namespaces = _vehicle_namespaces(ns_value, vehicles)
-    _check_parameters(ck, node_entries, overrides, namespaces)
+    check_parameters(ck, node_entries, overrides, namespaces)
     if sim_time:
         overrides = [('*', 'use_sim_time', True)] + list(overrides)
     for entry in node_entries:
-        entry['parameters'] = dict(entry['parameters'])
         for node_name, pname, value in overrides:
-            if node_name in ('*', entry['name']):
-                entry['parameters'][pname] = value
+            if node_name in ('*', entry.name):
+                entry.parameters[pname] = value
     mission_params = {p: v for n, p, v in overrides if n == '*'}
     viewer = _foxglove_conf(ck, system, foxglove, foxglove_host)
     ck.raise_if_any()
@@ -346,17 +291,17 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
                                     overwrite, sim_time))
     for index, ns in enumerate(namespaces):       # vehicle by vehicle, each in file order
         for entry in node_entries:
-            if entry['scope'] == 'global':
+            if entry.scope == 'global':
                 if index == 0:
-                    specs.append(_node_spec(entry, entry['namespace'] or '/', entry['name'], None,
+                    specs.append(_node_spec(entry, entry.namespace or '/', entry.name, None,
                                             log_level))
                 continue
             initial = None
-            if entry['initial_position'] and multi:
+            if entry.initial_position and multi:
                 initial = {'initial_north': index * spacing['north'],
                            'initial_east': index * spacing['east'],
                            'initial_depth': index * spacing['depth']}
-            specs.append(_node_spec(entry, ns, _label(ns, entry['name'], multi), initial,
+            specs.append(_node_spec(entry, ns, _label(ns, entry.name, multi), initial,
                                     log_level))
         if compose:
             specs = _compose_vehicle(ck, specs, ns, multi, resolver)
@@ -368,265 +313,37 @@ def build_specs(system, source='system.yaml', *, namespace=None, vehicles=None, 
                                        _label(ns, 'mission_player', multi), resolver,
                                        exit_when_done, defaults, log_level, mission_params))
     ck.raise_if_any()
-    import collections
     dup = {n for n, k in collections.Counter(s.name for s in specs).items() if k > 1}
     if dup:
         raise SystemFileError(source, [(0, 'nodes', f'duplicate process names: {sorted(dup)}')])
     return specs
 
 
-def _check_parameters(ck, entries, overrides, namespaces):
-    """
-    The file's ``parameters:``, the node's parameter files and the ``--set`` overrides of every
-    node, checked against the node's declared parameters
-    (:mod:`auv_bringup_scripts.launch.param_check`) before anything runs. A problem in a
-    parameter file names the file and its line after the system file's line that lists it.
-    """
-    from auv_bringup_scripts.launch import param_check
-    from auv_bringup_scripts.recorder import resolve_topic
-    parsed = param_check.read_parameter_files(  # each file once, however many nodes use it
-        [path for entry in entries for path in entry['params_files']])
-    for entry in entries:
-        given, origin, wildcard = {}, {}, set()
-        for pname, value in entry['parameters'].items():
-            given[pname] = value
-            origin[pname] = (entry['parameter_lines'].get(pname, 0),
-                             f'nodes.{entry["name"]}.parameters.{pname}')
-        for node, pname, value in overrides:
-            if node in ('*', entry['name']):
-                given[pname], origin[pname] = value, (0, f'--set {node}.{pname}')
-                if node == '*':
-                    wildcard.add(pname)
-                else:
-                    wildcard.discard(pname)
-        if entry['scope'] == 'global':
-            full_names = [resolve_topic(entry['node_name'], entry['namespace'] or '/')]
-        else:
-            full_names = [resolve_topic(entry['node_name'], ns) for ns in namespaces]
-        where = dict(zip(entry['params_files'], entry['params_file_keys']))
-        files = {path: parsed[path] for path in entry['params_files']}
-        in_files = param_check.check_files(entry['package'], entry['executable'], full_names,
-                                           files)
-        for path, line, pname, msg in in_files:
-            fline, fkey = where[path]
-            ck.fail(fline, fkey, f'{path}:{line}: {pname}: {msg}' if line else f'{path}: {msg}')
-        files = {} if in_files else files  # the loop is judged on good files
-        for pname, msg, in_file in param_check.check_node(
-                entry['package'], entry['executable'], entry['node_name'], given, files,
-                wildcard, full_names):
-            if in_file:   # a value of a parameter file that the loop refuses
-                path, line = in_file
-                fline, fkey = where[path]
-                ck.fail(fline, fkey, f'{path}:{line}: {pname}: {msg}')
-            else:
-                ck.fail(*origin.get(pname, (0, f'nodes.{entry["name"]}')), msg)
-    tables = [t for t in (param_check.declarations(e['package'], e['executable'])
-                          for e in entries) if t is not None]
-    for node, pname, _ in overrides:
-        if node == '*' and tables and not any(pname in t for t in tables):
-            ck.fail(0, f'--set *.{pname}', 'no node of this system declares it')
-
-
-def _policy(ck, m, prefix, base):
-    """The run policy that mapping ``m`` (``defaults`` or a node) gives: :data:`sf.POLICY`."""
-    out = sf.read_simple(sf.POLICY, ck, m, prefix)
-    env = ck.mapping(m, 'env', prefix)
-    if env is not None:
-        good = {}
-        for k, val in env.items():
-            if not isinstance(k, str) or not re.match(r'^[A-Za-z_][A-Za-z0-9_]*$', k):
-                ck.fail(ck.line_of(env, k), f'{prefix}env.{k}', 'not a valid variable name')
-            elif k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE'):
-                ck.fail(ck.line_of(env, k), f'{prefix}env.{k}',
-                        'set by bringup (use --domain-id); discovery stays on localhost')
-            elif isinstance(val, (dict, list)) or val is None:
-                ck.fail(ck.line_of(env, k), f'{prefix}env.{k}', f'must be a scalar, got {val!r}')
-            else:
-                good[k] = format_param(val) if isinstance(val, bool) else str(val)
-        out['env'] = {**base.get('env', {}), **good}
-    return out
-
-
-def _node(ck, nodes, name, node, defaults, resolver, share_dir, base_dir):
-    line = ck.line_of(nodes, name)
-    prefix = f'nodes.{name}.'
-    if not isinstance(name, str) or not _NAME_RE.match(name):
-        ck.fail(line, f'nodes.{name}',
-                'node names are letters, digits and _, starting with a letter')
-        return None
-    if not isinstance(node, dict):
-        ck.fail(line, f'nodes.{name}',
-                f'must be a mapping with package and executable, got {node!r}')
-        return None
-    ck.unknown_keys(node, sf.names(sf.NODE), prefix)
-    own = {k.name: k for k in sf.NODE_OWN}
-    if own['enabled'].read(ck, node, prefix) is False:
-        return None
-    entry = {'name': name, 'line': line, 'prefix': None}
-    entry['node_name'] = own['node_name'].read(ck, node, prefix, name)
-    if 'command' in node:
-        # any program, like launch's ExecuteProcess; $(python), $(dirname), $(find-pkg-share p)
-        cmd = node['command']
-        cline = ck.line_of(node, 'command')
-        for key in ('package', 'executable'):
-            if key in node:
-                ck.fail(ck.line_of(node, key), prefix + key, 'give either command or '
-                        'package/executable, not both')
-        if not isinstance(cmd, list) or not cmd or not all(isinstance(a, str) and a for a in cmd):
-            ck.fail(cline, prefix + 'command', f'must be a non-empty list of strings, got {cmd!r}')
-        else:
-            try:
-                entry['prefix'] = [_expand(a.replace('$(python)', sys.executable)
-                                   .replace('$(dirname)', base_dir), share_dir) for a in cmd]
-            except LookupError as e:
-                ck.fail(cline, prefix + 'command', str(e))
-        entry['package'], entry['executable'] = '', os.path.basename(cmd[0]) if (
-            isinstance(cmd, list) and cmd and isinstance(cmd[0], str)) else ''
-    else:
-        for key in ('package', 'executable'):
-            if key not in node:
-                ck.fail(node.line, f'{prefix}{key}', 'missing (or give a command list)')
-        entry['package'] = own['package'].read(ck, node, prefix)
-        entry['executable'] = own['executable'].read(ck, node, prefix)
-        if entry['package'] and entry['executable']:
-            try:
-                entry['prefix'] = list(resolver(entry['package'], entry['executable']))
-            except LookupError as e:
-                ck.fail(ck.line_of(node, 'executable'), f'{prefix}executable', str(e))
-    pol = dict(defaults)
-    pol.update(_policy(ck, node, prefix, defaults))
-    entry['policy'] = pol
-    entry['scope'] = own['scope'].read(ck, node, prefix)
-    entry['namespace'] = own['namespace'].read(ck, node, prefix)
-    if entry['namespace'] and entry['scope'] != 'global':
-        ck.fail(ck.line_of(node, 'namespace'), f'{prefix}namespace',
-                'only global nodes have a fixed namespace (vehicle nodes take --ns)')
-    entry['initial_position'] = own['initial_position'].read(ck, node, prefix)
-    rt = node.get('ready_topic', '')
-    if rt is None:
-        rt = ''
-    if not isinstance(rt, str) or (rt and not re.match(r'^/?[A-Za-z~][\w/]*$', rt)):
-        ck.fail(ck.line_of(node, 'ready_topic'), f'{prefix}ready_topic',
-                f'must be a topic name, got {rt!r}')
-        rt = ''
-    entry['ready_topic'] = rt
-    match = ck.mapping(node, 'ready_match', prefix, LineMap())
-    good_match = []
-    for fname, val in (match or {}).items():
-        mline = ck.line_of(match, fname)
-        if not isinstance(fname, str) or not re.match(r'^[a-z_][a-z0-9_]*(\.[a-z_][a-z0-9_]*)*$',
-                                                      fname):
-            ck.fail(mline, f'{prefix}ready_match.{fname}', 'not a message field name')
-        elif isinstance(val, (dict, list)) or val is None:
-            ck.fail(mline, f'{prefix}ready_match.{fname}', f'must be a scalar, got {val!r}')
-        else:
-            good_match.append((fname, val))
-    if good_match and not rt:
-        ck.fail(ck.line_of(node, 'ready_match'), f'{prefix}ready_match', 'needs a ready_topic')
-    entry['ready_match'] = tuple(good_match)
-    args = node.get('args', [])
-    if not isinstance(args, list) or not all(isinstance(a, (str, int, float)) and
-                                             not isinstance(a, bool) for a in args):
-        ck.fail(ck.line_of(node, 'args'), f'{prefix}args',
-                f'must be a list of strings, got {args!r}')
-        args = []
-    entry['args'] = [str(a) for a in args]
-
-    files, file_keys = [], []
-    if 'params_file' in node and 'params_files' in node:
-        ck.fail(ck.line_of(node, 'params_file'), f'{prefix}params_file',
-                'give either params_file or params_files, not both')
-    raw = node.get('params_files', node.get('params_file', []))
-    key = 'params_files' if 'params_files' in node else 'params_file'
-    if isinstance(raw, (str, dict)):
-        raw = LineSeq([raw])
-        raw.item_lines = [ck.line_of(node, key)]
-    if not isinstance(raw, list):
-        ck.fail(ck.line_of(node, key), prefix + key,
-                f'must be a path or a list of paths, got {raw!r}')
-        raw = []
-    item_lines = getattr(raw, 'item_lines', None) or [ck.line_of(node, key)] * len(raw)
-    for i, item in enumerate(raw):
-        iline = item_lines[i] if i < len(item_lines) else ck.line_of(node, key)
-        optional = False
-        if isinstance(item, dict):
-            ck.unknown_keys(item, {'path', 'optional'}, f'{prefix}{key}[{i}].')
-            optional = ck.boolean(item, 'optional', f'{prefix}{key}[{i}].', False)
-            item = item.get('path')
-        if not isinstance(item, str) or not item:
-            ck.fail(iline, f'{prefix}{key}[{i}]', f'must be a file path, got {item!r}')
-            continue
-        try:
-            path = _expand(item, share_dir)
-        except LookupError as e:
-            ck.fail(iline, f'{prefix}{key}[{i}]', str(e))
-            continue
-        path = os.path.normpath(os.path.join(base_dir, os.path.expanduser(path)))
-        if not os.path.isfile(path):
-            if not optional:
-                ck.fail(iline, f'{prefix}{key}[{i}]', f'parameter file not found: {path}')
-            continue
-        files.append(path)
-        file_keys.append((iline, f'{prefix}{key}[{i}]'))
-    entry['params_files'] = files
-    entry['params_file_keys'] = file_keys   # where each file is named, for its problems
-
-    params = ck.mapping(node, 'parameters', prefix, LineMap())
-    good_params = {}
-    for pname, val in (params or {}).items():
-        pline = ck.line_of(params, pname)
-        if not isinstance(pname, str) or not re.match(r'^[A-Za-z_][\w.]*$', pname):
-            ck.fail(pline, f'{prefix}parameters.{pname}', 'not a valid parameter name')
-        elif val is None or isinstance(val, dict):
-            ck.fail(pline, f'{prefix}parameters.{pname}',
-                    f'must be a number, bool, string or list, got {val!r}')
-        elif isinstance(val, float) and not math.isfinite(val):
-            ck.fail(pline, f'{prefix}parameters.{pname}', f'must be finite, got {val!r}')
-        else:
-            good_params[pname] = val
-    entry['parameters'] = good_params
-    entry['parameter_lines'] = {p: ck.line_of(params, p) for p in good_params}
-    remaps = ck.mapping(node, 'remaps', prefix, LineMap())
-    good_remaps = []
-    for src, dst in (remaps or {}).items():
-        if not isinstance(src, str) or not isinstance(dst, str) or not src or not dst:
-            ck.fail(ck.line_of(remaps, src), f'{prefix}remaps.{src}',
-                    f'must map a topic name to a topic name, got {src!r}: {dst!r}')
-        elif src.startswith('__'):
-            ck.fail(ck.line_of(remaps, src), f'{prefix}remaps.{src}',
-                    'set namespace/node name with --ns, scope/namespace and node_name')
-        else:
-            good_remaps.append((src, dst))
-    entry['remaps'] = good_remaps
-    return entry
-
-
 def _node_spec(entry, ns, label, initial, log_level):
-    pol = entry['policy']
-    argv = list(entry['prefix']) + entry['args'] + ['--ros-args', '-r',
-                                                    f'__node:={entry["node_name"]}']
+    pol = entry.policy
+    argv = list(entry.prefix) + entry.args + ['--ros-args', '-r', f'__node:={entry.node_name}']
     if ns and ns != '/':
         argv += ['-r', f'__ns:={ns}']
-    for path in entry['params_files']:
+    for path in entry.params_files:
         argv += ['--params-file', path]
-    params = dict(entry['parameters'])
+    params = dict(entry.parameters)
     if initial:
         params.update(initial)
     for pname, val in params.items():
         argv += ['-p', f'{pname}:={format_param(val)}']
-    for src, dst in entry['remaps']:
+    for src, dst in entry.remaps:
         argv += ['-r', f'{src}:={dst}']
     level = log_level or pol.get('log_level')
     if level:
         argv += ['--log-level', level]
     return ProcessSpec(
         name=label, argv=tuple(argv), env=dict(pol['env']),
-        node_args=tuple(argv[len(entry['prefix']):]),
-        params_files=tuple(entry['params_files']),
-        package=entry['package'], executable=entry['executable'], node_name=entry['node_name'],
+        node_args=tuple(argv[len(entry.prefix):]),
+        params_files=tuple(entry.params_files),
+        package=entry.package, executable=entry.executable, node_name=entry.node_name,
         namespace=ns or '/', respawn=pol['respawn'], respawn_delay=pol['respawn_delay'],
         max_respawns=pol['max_respawns'], required=pol['required'],
-        ready_topic=entry['ready_topic'], ready_match=entry['ready_match'],
+        ready_topic=entry.ready_topic, ready_match=entry.ready_match,
         ready_timeout=pol['ready_timeout'],
         stop_timeout=pol['stop_timeout'], kind='node')
 

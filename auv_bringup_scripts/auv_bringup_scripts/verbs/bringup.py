@@ -105,8 +105,33 @@ def add_foxglove_arguments(parser):
                         'machine only; 0.0.0.0 serves every network, without authentication)')
 
 
-def plan(args):
-    """The process list of these arguments; raises ``SystemFileError`` (exit 2)."""
+#: ``AUV_COMPOSE=1`` (or ``true``/``yes``/``on``; ``0``/``false``/``no``/``off``) sets the default
+#: of a system file without a ``compose`` key; ``--compose`` / ``--no-compose`` still win.
+COMPOSE_ENV = 'AUV_COMPOSE'
+
+
+def compose_default(environ=None):
+    """
+    Whether vehicles are composed when neither the command line nor the system file says:
+    :data:`COMPOSE_ENV`, else :data:`processes.DEFAULT_COMPOSE`. ``SystemFileError`` for a value
+    that is not a yes or a no.
+    """
+    text = (os.environ if environ is None else environ).get(COMPOSE_ENV, '').strip().lower()
+    if not text:
+        return processes.DEFAULT_COMPOSE
+    if text in ('1', 'true', 'yes', 'on'):
+        return True
+    if text in ('0', 'false', 'no', 'off'):
+        return False
+    raise processes.SystemFileError(COMPOSE_ENV, [(0, '', f'{COMPOSE_ENV}={text!r}: must be '
+                                                   '1/true/yes/on or 0/false/no/off')])
+
+
+def plan(args, environ=None):
+    """
+    The process list of these arguments (``environ``: the environment that ``AUV_COMPOSE`` is
+    read from, default this process's); raises ``SystemFileError`` (exit 2).
+    """
     path = args.system or processes.default_system_file()
     if args.mission:
         from auv_bringup_scripts.mission import load_mission
@@ -125,7 +150,7 @@ def plan(args):
         mission=args.mission, exit_when_done=args.exit_when_done, log_level=args.log_level,
         overwrite=args.overwrite, overrides=args.overrides, sim_time=args.sim_time,
         foxglove=args.foxglove, foxglove_host=args.foxglove_host,
-        compose=getattr(args, 'compose', None))
+        compose=getattr(args, 'compose', None), compose_if_unset=compose_default(environ))
 
 
 def print_plan(specs):

@@ -508,17 +508,21 @@ def test_a_policy_value_outside_its_row_is_refused_with_its_line():
     assert errors['nodes.plant.ready_timeout'][0] == 6
 
 
-def test_auv_compose_sets_the_default_of_a_file_without_the_key(monkeypatch):
-    path = processes.default_system_file()
-    system = processes.load_system(path)
-    monkeypatch.setenv('AUV_COMPOSE', '1')
-    assert [s.name for s in build_specs(system, path, resolver=fake_resolver)] == ['vehicle']
-    assert len(build_specs(system, path, resolver=fake_resolver, compose=False)) == 4  # flag wins
-    keyed = dict(system, compose=False)                                            # file wins
-    assert len(build_specs(keyed, path, resolver=fake_resolver)) == 4
-    monkeypatch.setenv('AUV_COMPOSE', 'off')
-    assert len(build_specs(system, path, resolver=fake_resolver)) == 4
-    monkeypatch.setenv('AUV_COMPOSE', 'sometimes')
+def test_auv_compose_sets_the_default_of_a_file_without_the_key(tmp_path):
+    """The environment is the CLI's business (verbs/bringup.compose_default), passed to
+    build_specs as compose_if_unset; the flag and the file's key both win over it."""
+    from auv_bringup_scripts.verbs import bringup
+    keyed = tmp_path / 'keyed.yaml'
+    keyed.write_text(open(processes.default_system_file()).read() + 'compose: false\n')
+
+    def names(argv, value):
+        args = cli.build_parser().parse_args(['bringup', *argv])
+        return [s.name for s in bringup.plan(args, environ={'AUV_COMPOSE': value})]
+    assert names([], '1') == ['vehicle']
+    assert names([], 'ON') == ['vehicle']
+    assert len(names(['--no-compose'], '1')) == 4                     # the flag wins
+    assert len(names([str(keyed)], 'yes')) == 4                       # the file wins
+    assert len(names([], 'off')) == 4 and len(names([], '')) == 4     # the default: per node
     with pytest.raises(SystemFileError) as exc:
-        build_specs(system, path, resolver=fake_resolver)
+        names([], 'sometimes')
     assert "AUV_COMPOSE='sometimes': must be 1/true/yes/on or 0/false/no/off" in str(exc.value)
