@@ -130,6 +130,9 @@ def write_issue11_files(d, valid_mcap):
         'scn_huge': 'scenario:\n  duration: 1e6\n  dt: 1e-4\n  period: 1e-4\n',
         'scn_string': 'just a string\n',
         'scn_unicode_name': 'scenario:\n  name: tauchgang_\u00fc\u2193\n  duration: 1\n',
+        'scn_three_problems': 'scenario:\n  duration: 5\n  initial: {depht: 3}\n  noise:\n'
+                              '    depth: -1\n  setpoints:\n    - {t: 0, speed: fast}\n',
+        'scn_plant_range': 'scenario:\n  duration: 5\n  current: {down: 2.0}\n',
         'mis_hodl': 'steps:\n  - set: {depth: 3}\n  - hodl: 5\n',
         'sys_typo_key': 'nodes:\n  plant: {command: [x], respwn: true}\n',
         'sys_param_typo': 'nodes:\n  depth_controller:\n    package: auv_adrc_controller\n'
@@ -409,6 +412,16 @@ def issue11_cases(f, d):
         ('scenario: a plain string', [AUV, 'sim', f['scn_string']], 2,
          'expected a top-level "scenario:" mapping'),
         ('scenario: a directory', [AUV, 'sim', f['a_dir']], 2, 'Is a directory'),
+        ('scenario: every problem at once, each with its line',
+         [AUV, 'sim', f['scn_three_problems']], 2,
+         f"{f['scn_three_problems']}:3: scenario.initial.depht: unknown key (did you mean depth?)"
+         f"; allowed: depth, east, heading_deg, north, speed\n{f['scn_three_problems']}:5: "
+         'scenario.noise.depth: -1 is outside the allowed range [0, 10]\n'
+         f"{f['scn_three_problems']}:7: scenario.setpoints[0].speed: expected a number, got "
+         "'fast'"),
+        ('scenario: the current takes the plant parameter range', [AUV, 'sim',
+                                                                  f['scn_plant_range']], 2,
+         ':3: scenario.current.down: 2 is outside the allowed range [-1, 1]'),
         ('scenario: unicode name runs', [AUV, 'sim', f['scn_unicode_name']], 0,
          'scenario tauchgang_\u00fc\u2193: 1.0 s simulated'),
         ('scenario: unknown shipped name', [AUV, 'sim', 'dive10m'], 2,
@@ -687,8 +700,8 @@ def process_cases(f, d):
                       2, sub))
     # scenarios
     for key, sub in (('scn_nan', 'scenario.duration: nan is not finite'),
-                     ('scn_unknown_key', "unknown key(s) ['bogus_key']"),
-                     ('scn_malformed', 'not valid YAML'),
+                     ('scn_unknown_key', ':4: scenario.bogus_key: unknown key; allowed: '),
+                     ('scn_malformed', 'invalid YAML'),
                      ('scn_empty', 'expected a top-level "scenario:" mapping'),
                      ('scn_wrong_type', "scenario.duration: expected a number, got 'ten'"),
                      ('scn_setpoint_range', 'outside the allowed setpoint range'),

@@ -14,18 +14,20 @@
 """
 The keys of a system file (``auv bringup``), as data: one table per section.
 
-Each :class:`Key` row holds the name, kind, default, unit, range and description of one key. The
-tables give :mod:`~auv_bringup_scripts.launch.processes` the keys each section allows, the
-defaults of a node's run policy and the validation of every key of a simple kind (``bool``,
-``number``, ``integer``, ``string``: :meth:`Key.read`, each error with the file's line); keys of
-kind ``section``, ``list`` or ``mapping`` are read by their own code there, under the name and
-description the table gives them. :func:`reference` renders the tables as the Markdown of
-``docs/system_file.md`` (regenerate with ``python -m auv_bringup_scripts.launch.system_file``; a
-test keeps the file equal to it). No rclpy, no process.
+Each :class:`~auv_bringup_scripts.file_keys.Key` row holds the name, kind, default, unit, range
+and description of one key. The tables give :mod:`~auv_bringup_scripts.launch.processes` the
+keys each section allows, the defaults of a node's run policy and the validation of every key of
+a simple kind (``bool``, ``number``, ``integer``, ``string``: ``Key.read``, each error with the
+file's line); keys of kind ``section``, ``list`` or ``mapping`` are read by their own code there,
+under the name and description the table gives them. :func:`reference` renders the tables as the
+Markdown of ``docs/system_file.md`` (regenerate with
+``python -m auv_bringup_scripts.launch.system_file``; a test keeps the file equal to it). No
+rclpy, no process.
 """
-from dataclasses import dataclass
 import re
 
+from auv_bringup_scripts.file_keys import defaults, Key, key, markdown_table, names, \
+    read_simple
 from auv_bringup_scripts.foxglove_bridge import DEFAULT_HOST, DEFAULT_PORT
 
 __all__ = ['Key', 'TOP', 'POLICY', 'NODE', 'NODE_OWN', 'SPACING', 'RECORDER', 'MISSION_PLAYER',
@@ -37,64 +39,6 @@ NAME_RE = re.compile(r'^[A-Za-z][A-Za-z0-9_]*$')
 NS_RE = re.compile(r'^(/[A-Za-z][A-Za-z0-9_]*)*/?$')
 HOST_RE = re.compile(r'^[\w.:-]+$')
 EXECUTABLE_RE = re.compile(r'^[\w.-]+$')
-
-SIMPLE_KINDS = ('bool', 'number', 'integer', 'string')
-TABLE_DEFAULT = object()  #: :meth:`Key.read`: fall back on the table's default
-
-
-@dataclass(frozen=True)
-class Key:
-    """One key of a system-file section."""
-
-    name: str
-    kind: str            #: bool, number, integer, string, or list / mapping / section (own code)
-    default: object      #: None: no default (absent means "not given")
-    description: str
-    unit: str = ''
-    low: object = None   #: inclusive bounds of a number or integer
-    high: object = None
-    choices: tuple = ()  #: the values a string may take
-    pattern: object = None  #: a compiled regex a string must match
-
-    def read(self, ck, mapping, prefix, default=TABLE_DEFAULT):
-        """
-        This key's value in ``mapping`` (validated; a problem goes to ``ck`` with the key's
-        line and ``prefix + name``), or ``default`` when absent or refused (by default the
-        table's).
-        """
-        if default is TABLE_DEFAULT:
-            default = self.default
-        if self.kind == 'bool':
-            return ck.boolean(mapping, self.name, prefix, default)
-        if self.kind in ('number', 'integer'):
-            return ck.number(mapping, self.name, prefix, lo=self.low, hi=self.high,
-                             integer=self.kind == 'integer', default=default)
-        if self.kind == 'string':
-            return ck.string(mapping, self.name, prefix, default, pattern=self.pattern,
-                             choices=self.choices or None)
-        raise TypeError(f'{self.name}: a {self.kind} key is read by its own code')
-
-    def value_text(self):
-        """The default as the file would spell it (empty when there is none)."""
-        if self.default is None:
-            return ''
-        if isinstance(self.default, bool):
-            return 'true' if self.default else 'false'
-        if isinstance(self.default, str):
-            return repr(self.default) if self.default == '' else self.default
-        return str(self.default)
-
-    def allowed_text(self):
-        """The kind and the range or choices, as the reference states them."""
-        if self.choices:
-            return ' \\| '.join(self.choices)
-        if self.kind in ('number', 'integer'):
-            lo = '' if self.low is None else f'>= {self.low:g}'
-            hi = '' if self.high is None else f'<= {self.high:g}'
-            bounds = ', '.join(b for b in (lo, hi) if b)
-            return f'{self.kind}{f" {bounds}" if bounds else ""}'
-        return self.kind
-
 
 # ------------------------------------------------------------------------------------ tables
 
@@ -203,28 +147,9 @@ SECTIONS = {'top level': TOP, 'defaults': POLICY, 'nodes.NAME': NODE,
             'foxglove': FOXGLOVE}
 
 
-def names(keys):
-    """The set of key names of a table (what the section allows)."""
-    return {key.name for key in keys}
-
-
 def policy_defaults():
     """The run policy of a node the system file does not override (``{name: default}``)."""
-    return {key.name: key.default for key in POLICY if key.default is not None}
-
-
-def read_simple(keys, ck, mapping, prefix):
-    """
-    Validated ``{name: value}`` of the simple-kind keys of table ``keys`` that ``mapping``
-    gives (absent or refused keys are left out; each refusal goes to ``ck``).
-    """
-    return {key.name: value for key in keys if key.kind in SIMPLE_KINDS and key.name in mapping
-            for value in [key.read(ck, mapping, prefix, None)] if value is not None}
-
-
-def key(keys, name):
-    """The row ``name`` of table ``keys``."""
-    return next(k for k in keys if k.name == name)
+    return defaults(POLICY)
 
 
 def reference():
@@ -236,13 +161,7 @@ def reference():
            'and names the line of each problem. The shipped file is '
            '`auv_bringup_scripts/config/system.yaml`.', '']
     for section, keys in SECTIONS.items():
-        out += [f'## {section}', '', '| key | kind | default | unit | meaning |',
-                '|---|---|---|---|---|']
-        for key in keys:
-            default = key.value_text()
-            out.append(f'| `{key.name}` | {key.allowed_text()} | '
-                       f'{f"`{default}`" if default else ""} | {key.unit} | {key.description} |')
-        out.append('')
+        out += [f'## {section}', '', *markdown_table(keys), '']
     return '\n'.join(out)
 
 

@@ -34,10 +34,10 @@ from auv_bringup_scripts.sim.runner import (BackendError, BACKENDS, build, build
 from auv_bringup_scripts.sim.scenario import (environment, initial_state, JOINT, load_scenario,
                                               LOOPS, MAX_DURATION_S, MISSION_DURATION_S,
                                               mission_scenario, REGISTRY, Scenario,
-                                              scenario_from_dict, SCENARIO_KEYS, ScenarioError)
+                                              scenario_from_dict, ScenarioError)
 
 __all__ = ['BACKENDS', 'BackendError', 'build', 'build_loops', 'compare', 'heading_deg',
            'measured', 'MissionDriver', 'result', 'run', 'signals', 'SimResult', 'environment',
            'initial_state', 'JOINT', 'load_scenario', 'LOOPS', 'MAX_DURATION_S',
-           'MISSION_DURATION_S', 'mission_scenario', 'REGISTRY', 'SCENARIO_KEYS', 'Scenario',
+           'MISSION_DURATION_S', 'mission_scenario', 'REGISTRY', 'Scenario',
            'scenario_from_dict', 'ScenarioError']

@@ -103,7 +103,8 @@ def _loop_assignment(text):
 
 def add_arguments(parser):
     parser.add_argument('scenario', nargs='?',
-                        help='scenario or mission YAML file (or a shipped name)')
+                        help='scenario or mission YAML file (or a shipped name); every key '
+                        'with its default, range and unit: docs/scenario_file.md')
     parser.add_argument('--list', action='store_true',
                         help='list the shipped scenarios and missions')
     parser.add_argument('-o', '--output', help='write the run as MCAP (rosbag2 layout)')

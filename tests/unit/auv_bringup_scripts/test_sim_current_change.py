@@ -31,7 +31,8 @@ def test_partial_changes_keep_the_other_components_and_bad_ones_are_named():
                                   'setpoints': BASE['setpoints'] + [
                                       {'t': 6.0, 'current': {'down': 0.05}}]})
     assert scn.current_changes == ((4.0, (0.1, 0.3, 0.0)), (6.0, (0.1, 0.3, 0.05)))
-    for entry, words in (({'t': 1.0, 'current': {'esat': 0.3}}, "unknown key(s) ['esat']"),
+    for entry, words in (({'t': 1.0, 'current': {'esat': 0.3}},
+                          'current.esat: unknown key (did you mean east?)'),
                          ({'t': 1.0, 'current': {'east': 5.0}}, 'outside the allowed range'),
                          ({'t': 1.0, 'current': {}}, 'name at least one'),
                          ({'t': 1.0, 'current': {'east': float('nan')}}, 'not finite')):
