@@ -21,10 +21,13 @@ name, kind, default, unit, range and description. The same row validates a key o
 the file's line) and renders it in the file's reference (:func:`markdown_table`), so the
 reference in ``docs/`` cannot drift from what the code accepts.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+import re
+
+from auv_msgs_py.param_table import unit_of
 
 __all__ = ['Key', 'SIMPLE_KINDS', 'TABLE_DEFAULT', 'names', 'key', 'read_simple', 'defaults',
-           'markdown_table']
+           'markdown_table', 'parameter_key']
 
 SIMPLE_KINDS = ('bool', 'number', 'integer', 'string')
 TABLE_DEFAULT = object()  #: :meth:`Key.read`: fall back on the table's default
@@ -117,3 +120,18 @@ def markdown_table(keys):
         out.append(f'| `{row.name}` | {row.allowed_text()} | '
                    f'{f"`{default}`" if default else ""} | {row.unit} | {row.description} |')
     return out
+
+
+def parameter_key(row, **change):
+    """
+    The :class:`Key` of a node's parameter-table row ``(name, default, description, low, high,
+    read_only)`` (e.g. :data:`auv_model.parameters.PLANT_PARAMETERS`): its range, its unit (the
+    description's ``[unit]``) and its meaning, so a file key that *is* that parameter cannot
+    drift from it; ``change`` replaces fields (``name``, ``default``, ...).
+    """
+    name, default, description, low, high = row[:5]
+    kind = 'bool' if isinstance(default, bool) else 'integer' if isinstance(default, int) else \
+        'number' if isinstance(default, float) else 'string'
+    text = re.sub(r' \[[^\]]+\]', '', description, count=1)
+    unit = unit_of(description).strip().split(',')[0]   # '[m, positive down]' -> m
+    return replace(Key(name, kind, default, text, unit, low, high), **change)

@@ -50,24 +50,87 @@ from dataclasses import dataclass, field
 import math
 
 from auv_bringup_scripts.argtypes import did_you_mean
+from auv_bringup_scripts.file_keys import Key, key as row_of, markdown_table, names, \
+    parameter_key
 from auv_bringup_scripts.launch.processes import SystemFileError
 from auv_bringup_scripts.yaml_lines import Checker, load_yaml_with_lines
-from auv_msgs_py.validate import validate_setpoint, ValidationError
+from auv_msgs_py.validate import SETPOINT_LIMITS, validate_setpoint, ValidationError
 from auv_msgs_py.yaml_numbers import FileReadError, read_text
 
 __all__ = ['MissionError', 'Step', 'Mission', 'load_mission', 'parse_mission', 'mission_from_data',
            'MissionRunner',
            'DEFAULT_TOL', 'measured_value', 'setpoint_error', 'show_value', 'show_plant',
-           'QUANTITIES', 'ACTIONS']
+           'QUANTITIES', 'ACTIONS', 'TOP', 'STEP', 'QUANTITY', 'reference']
 
-#: Mission-file quantity -> (setpoint kind, factor to SI).
 #: The step kinds; a step has exactly one of them.
 ACTIONS = ('set', 'wait', 'hold', 'plant')
+#: Mission-file quantity -> (setpoint kind, factor to SI).
 QUANTITIES = {'depth': ('depth', 1.0), 'speed': ('speed', 1.0),
               'heading_deg': ('heading', math.pi / 180.0)}
 #: Default tolerances of "reached" (SI): 0.5 m, 0.1 m/s, 5 deg.
 DEFAULT_TOL = {'depth': 0.5, 'speed': 0.1, 'heading': math.radians(5.0)}
 DEFAULT_WAIT_TIMEOUT = 300.0
+
+# ------------------------------------------------------------------------------------ tables
+
+#: ``mission``: a mapping with these keys, or just the list of steps.
+TOP = (
+    Key('name', 'string', 'mission', 'label of the mission in the log'),
+    Key('steps', 'list', None, 'the steps, run in order (table "steps[i]")'),
+)
+
+#: ``steps[i]``: exactly one action key (set, wait, hold, plant) and the options of that action.
+STEP = (
+    Key('set', 'mapping', None, 'publish setpoints now: quantity -> value (table "quantities")'),
+    Key('wait', 'list', None, 'until each named quantity is within its tolerance of its '
+        'setpoint (an earlier step must set it): a quantity or a list of them'),
+    Key('hold', 'number', None, 'keep the setpoints this long', 's', 0.0),
+    Key('plant', 'mapping', None, 'change the simulated disturbance now: plant parameter -> '
+        'value (table "plant"), set through the plant node\'s parameter service'),
+    Key('at', 'number', None, 'set, plant: not before this time after the mission start', 's',
+        0.0),
+    Key('tol', 'mapping', None, 'wait: quantity -> tolerance (> 0, in the unit of the '
+        'quantity; defaults in table "quantities")'),
+    Key('timeout', 'number', DEFAULT_WAIT_TIMEOUT, 'wait: the longest wait', 's', 0.0),
+    Key('on_timeout', 'string', 'abort', 'wait: what a timeout does: fail the mission, or go on',
+        choices=('abort', 'continue')),
+)
+#: The option keys each action takes beside its own.
+OPTIONS = {'set': ('at',), 'wait': ('tol', 'timeout', 'on_timeout'), 'hold': (),
+           'plant': ('at',)}
+
+
+def _quantity(name, unit):
+    kind, factor = QUANTITIES[name]
+    low, high = (x / factor for x in SETPOINT_LIMITS[kind])
+    tol = DEFAULT_TOL[kind] / factor
+    return Key(name, 'number', None, f'{kind} setpoint (published in SI on setpoint/{kind}); '
+               f'wait tolerance {tol:g} {unit} unless tol says', unit, low, high)
+
+
+#: The quantities of ``set``, ``wait`` and ``tol``, in the unit the mission file uses.
+QUANTITY = (_quantity('depth', 'm'), _quantity('speed', 'm/s'), _quantity('heading_deg', 'deg'))
+
+
+def _plant_rows():
+    """The plant parameters a ``plant`` step may set, as the plant node declares them."""
+    from auv_model.parameters import DISTURBANCE_PARAMETERS, PLANT_PARAMETERS
+    rows = {row[0]: row for row in PLANT_PARAMETERS}
+    return tuple(parameter_key(rows[name]) for name in DISTURBANCE_PARAMETERS)
+
+
+def reference():
+    """The tables as Markdown: the text of ``docs/mission_file.md``."""
+    out = ['# Mission file reference (`auv bringup --mission`, `auv sim`)', '',
+           'Generated from `auv_bringup_scripts/mission.py` (`python -m '
+           'auv_bringup_scripts.mission > docs/mission_file.md`): every key, its kind, default, '
+           'range and unit. `auv bringup --mission FILE --dry-run` and `auv sim FILE` check a '
+           'file against these tables and name the line of each problem. The shipped missions '
+           'are in `auv_bringup_scripts/config/missions/`.', '']
+    for section, keys in (('mission', TOP), ('steps[i]', STEP), ('quantities', QUANTITY),
+                          ('plant', _plant_rows())):
+        out += [f'## {section}', '', *markdown_table(keys), '']
+    return '\n'.join(out)
 
 
 class MissionError(SystemFileError):
@@ -173,8 +236,8 @@ def mission_from_data(data, source='<mission>'):
     if isinstance(data, list):
         name, steps_raw, line = 'mission', data, getattr(data, 'line', 1)
     elif isinstance(data, dict):
-        ck.unknown_keys(data, {'name', 'steps'}, prefix)
-        name = ck.string(data, 'name', prefix, 'mission')
+        ck.unknown_keys(data, names(TOP), prefix)
+        name = row_of(TOP, 'name').read(ck, data, prefix)
         steps_raw = data.get('steps')
         line = ck.line_of(data, 'steps')
         if steps_raw is None:
@@ -218,20 +281,18 @@ def _step(ck, raw, key, line):
     line = getattr(raw, 'line', line)
     actions = [a for a in ACTIONS if a in raw]
     if len(actions) != 1:
-        known = {*ACTIONS, 'at', 'tol', 'timeout', 'on_timeout'}
+        known = names(STEP)
         unknown = [k for k in raw if k not in known]
         ck.fail(line, key, 'a step has exactly one of set, wait, hold, plant'
                 + (f' (found {", ".join(actions)})' if actions else '')
                 + ''.join(f'; unknown key {k!r}{did_you_mean(k, known)}' for k in unknown))
         return None
     action = actions[0]
-    allowed = {'set': {'set', 'at'}, 'wait': {'wait', 'tol', 'timeout', 'on_timeout'},
-               'hold': {'hold'}, 'plant': {'plant', 'at'}}[action]
-    ck.unknown_keys(raw, allowed, key + '.')
+    ck.unknown_keys(raw, {action, *OPTIONS[action]}, key + '.')
     if action == 'plant':
         return _plant_step(ck, raw, key, line)
     if action == 'hold':
-        d = ck.number(raw, 'hold', key + '.', lo=0.0)
+        d = row_of(STEP, 'hold').read(ck, raw, key + '.')
         return None if d is None else Step('hold', line, duration=d)
     if action == 'set':
         values = raw['set']
@@ -259,7 +320,7 @@ def _step(ck, raw, key, line):
             except ValidationError as e:
                 ck.fail(qline, f'{key}.set.{q}', str(e) if kind != 'heading' else
                         f'{v!r} is outside [-360, 360] deg or not finite')
-        at = ck.number(raw, 'at', key + '.', lo=0.0)
+        at = row_of(STEP, 'at').read(ck, raw, key + '.')
         return Step('set', line, setpoints=sp, at=at) if sp else None
     # wait
     what = raw['wait']
@@ -291,8 +352,8 @@ def _step(ck, raw, key, line):
                 ck.fail(qline, f'{key}.tol.{q}', f'must be a number > 0, got {v!r}')
                 continue
             tol[kind] = float(v) * factor
-    timeout = ck.number(raw, 'timeout', key + '.', lo=0.0, default=DEFAULT_WAIT_TIMEOUT)
-    on_timeout = ck.string(raw, 'on_timeout', key + '.', 'abort', choices=('abort', 'continue'))
+    timeout = row_of(STEP, 'timeout').read(ck, raw, key + '.')
+    on_timeout = row_of(STEP, 'on_timeout').read(ck, raw, key + '.')
     if not kinds:
         return None
     return Step('wait', line, kinds=tuple(kinds), tol=tol, timeout=timeout, on_timeout=on_timeout)
@@ -323,7 +384,7 @@ def _plant_step(ck, raw, key, line):
             ck.fail(nline, f'{key}.plant.{name}', str(e).split(': ', 1)[-1])
             continue
         out[name] = held[name]
-    at = ck.number(raw, 'at', key + '.', lo=0.0)
+    at = row_of(STEP, 'at').read(ck, raw, key + '.')
     return Step('plant', line, plant=out, at=at) if out and len(out) == len(values) else None
 
 
@@ -432,3 +493,7 @@ class MissionRunner:
     def pop_events(self):
         ev, self.events = self.events, []
         return ev
+
+
+if __name__ == '__main__':
+    print(reference(), end='')

@@ -26,10 +26,10 @@ runs as a scenario too (:func:`mission_scenario`). :func:`environment` maps a sc
 current to the models through the plant node's own parameters (:func:`_plant_values`), so a
 scenario and a bringup with the same ``plant.*`` values meet the same models.
 """
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 
-from auv_bringup_scripts.file_keys import Key, markdown_table, names
+from auv_bringup_scripts.file_keys import Key, markdown_table, names, parameter_key
 from auv_bringup_scripts.yaml_lines import Checker, FileProblems, LineMap, load_yaml_with_lines
 from auv_model.parameters import PLANT_PARAMETERS
 from auv_msgs_py import loops as loops_registry
@@ -53,12 +53,10 @@ MISSION_DURATION_S = 3600.0
 _PLANT = {row[0]: row for row in PLANT_PARAMETERS}
 
 
-def _plant_key(name, parameter, unit, default=None, **change):
-    """A scenario row that is plant parameter ``parameter`` (its range and meaning)."""
-    _, plant_default, text, low, high, _ = _PLANT[parameter]
-    text = text.rsplit(' [', 1)[0]
-    return Key(name, 'number', plant_default if default is None else default,
-               f'{text} (plant.{parameter})', unit, low, high, **change)
+def _plant_key(name, parameter, **change):
+    """A scenario row that is plant parameter ``parameter`` (its range, unit and meaning)."""
+    row = parameter_key(_PLANT[parameter], name=name, **change)
+    return replace(row, description=f'{row.description} (plant.{parameter})')
 
 
 # ------------------------------------------------------------------------------------ tables
@@ -94,27 +92,26 @@ TOP = (
 
 #: ``scenario.initial``: where the vehicle starts (at rest unless ``speed``).
 INITIAL = (
-    _plant_key('north', 'initial_north', 'm'),
-    _plant_key('east', 'initial_east', 'm'),
-    _plant_key('depth', 'initial_depth', 'm'),
+    _plant_key('north', 'initial_north'),
+    _plant_key('east', 'initial_east'),
+    _plant_key('depth', 'initial_depth'),
     Key('heading_deg', 'number', 0.0, 'initial yaw psi, NED (plant.initial_heading in degrees)',
         'deg', -360.0, 360.0),
-    _plant_key('speed', 'initial_speed', 'm/s'),
+    _plant_key('speed', 'initial_speed'),
 )
 
 #: ``scenario.current``: the mean current and its Gauss-Markov part.
 CURRENT = (
-    _plant_key('north', 'current_north', 'm/s'),
-    _plant_key('east', 'current_east', 'm/s'),
-    _plant_key('down', 'current_down', 'm/s'),
-    _plant_key('gm_sigma', 'current_gm_sigma', 'm/s'),
-    _plant_key('gm_tau', 'current_gm_tau', 's'),
+    _plant_key('north', 'current_north'),
+    _plant_key('east', 'current_east'),
+    _plant_key('down', 'current_down'),
+    _plant_key('gm_sigma', 'current_gm_sigma'),
+    _plant_key('gm_tau', 'current_gm_tau'),
 )
 
 #: ``scenario.noise``: a sensor not named is exact.
-NOISE = tuple(_plant_key(name, f'noise_{name}_std', unit, default=0.0)
-              for name, unit in (('position', 'm'), ('depth', 'm'), ('attitude', 'rad'),
-                                 ('rate', 'rad/s'), ('velocity', 'm/s')))
+NOISE = tuple(_plant_key(name, f'noise_{name}_std', default=0.0)
+              for name in ('position', 'depth', 'attitude', 'rate', 'velocity'))
 
 #: ``scenario.mismatch`` as a mapping: every coefficient scaled by a random factor.
 MISMATCH = (

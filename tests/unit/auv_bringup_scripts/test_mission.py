@@ -173,3 +173,20 @@ def test_plant_step_values_are_held_as_the_plant_holds_them():
     assert r.status == 'done'
     assert 'plant current_east 0, noise true, noise_depth_std 0.05 at t=12 s' in \
         ' '.join(r.pop_events())
+
+
+def test_mission_reference_is_the_generated_text():
+    """docs/mission_file.md is the tables of mission.py (regenerate with ``python -m
+    auv_bringup_scripts.mission > docs/mission_file.md``); its plant table is the plant node's
+    own parameter rows, so a range changed there shows here."""
+    import pathlib
+    from auv_bringup_scripts import mission
+    from auv_model.parameters import DISTURBANCE_PARAMETERS, PLANT_PARAMETERS
+    root = pathlib.Path(__file__).resolve().parents[3]
+    assert (root / 'docs' / 'mission_file.md').read_text() == mission.reference()
+    plant = {row[0]: row for row in PLANT_PARAMETERS}
+    text = mission.reference()
+    for name in DISTURBANCE_PARAMETERS:
+        low, high = plant[name][3:5]
+        if low is not None:
+            assert f'| `{name}` | number >= {low:g}, <= {high:g} |' in text, name
