@@ -183,13 +183,29 @@ class LoopRuntime:
 
     def _release(self):
         """
-        Reset at the first held step whose own applied value is known (else at the first held
-        step, with the best value known for it), then answer the held steps from there in order.
+        Reset at the first held step whose own applied value is known, with it, then answer the
+        held steps from there in order.
+
+        Lacking every held step's own value (the actuators/state backlog kept only newer ones),
+        the reset takes the oldest value stamped after the first held step, at the newest held
+        step before it: the value nearest in time, never one from before the gap, which the plant
+        may have long left (a timed-out shaft spins down). With no value that new either, the
+        first held step with the newest earlier value.
         """
         held, self.pending = self.pending, []
-        k = next((i for i, (s, _, _) in enumerate(held) if s in self.applied_at), 0)
+        k = next((i for i, (s, _, _) in enumerate(held) if s in self.applied_at), None)
+        if k is not None:
+            value = self.applied_at[held[k][0]]
+        else:
+            later = [s for s in self.applied_at if s > held[0][0]]
+            if later:
+                first = min(later)
+                k = max(i for i, (s, _, _) in enumerate(held) if s < first)
+                value = self.applied_at[first]
+            else:
+                k, value = 0, self.applied_for(held[0][0])
         stamp_ns, state, _ = held[k]
-        self._reset(state, self.applied_for(stamp_ns), stamp_ns)
+        self._reset(state, value, stamp_ns)
         self.needs_reset = False
         self.answers.extend((s, self._update(st, dt)) for s, st, dt in held[k:])
 

@@ -275,3 +275,24 @@ def test_without_stamped_applied_values_nothing_is_held():
     rt, loop = runtime('speed')
     rt.set_applied(7.0)
     assert rt.on_state(0, state(), 0.0) == 1.0 and loop.resets == [7.0]
+
+
+def test_a_gap_reset_without_any_held_steps_own_value_never_takes_one_from_before_the_gap():
+    """The odometry backlog holds older states than the actuators/state one (stale packets of
+    the socket buffer, the newer ones dropped): no held step has its own applied value. The reset
+    once took the newest value *before* the first held step -- the cruise value from before the
+    gap (159.7 rad/s where the plant applied 153.2 at that step, and less later: the timed-out
+    shaft spins down). It takes the first value after the held steps, at the held step nearest
+    before it."""
+    rt, loop = runtime('speed')
+    rt.set_setpoint(1.5)
+    rt.set_applied(159.7, 10 * MS)
+    rt.on_state(10 * MS, state(), 0.01)
+    held = [(610 + 10 * k) * MS for k in range(5)]
+    for k, s in enumerate(held):
+        assert rt.on_state(s, state(), 1.0 + 0.001 * k) is None
+    rt.set_applied(120.0, 700 * MS)        # only values newer than every held state arrive
+    rt.set_applied(119.0, 710 * MS)
+    assert rt.last_reset == (held[-1], 120.0) and loop.resets[-1] == 120.0
+    assert [s for s, _ in rt.take_answers()] == held[-1:]
+    assert not rt.pending
