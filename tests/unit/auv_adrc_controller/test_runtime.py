@@ -233,17 +233,24 @@ def test_a_gap_reset_takes_the_applied_value_of_its_own_step_whatever_the_drain_
     assert not rt.pending
 
 
+def held_after_a_gap(before, n):
+    """A speed loop in control at ``before`` rad/s (stamp 10 ms), then ``n`` states from 610 ms
+    on, after a 0.6 s gap, all held (no applied value of theirs yet): ``(rt, loop, stamps)``."""
+    rt, loop = runtime('speed')
+    rt.set_setpoint(1.5)
+    rt.set_applied(before, 10 * MS)
+    rt.on_state(10 * MS, state(), 0.01)
+    stamps = [(610 + 10 * k) * MS for k in range(n)]
+    for k, s in enumerate(stamps):
+        assert rt.on_state(s, state(), 1.0 + 0.001 * k) is None   # held: no value yet
+    return rt, loop, stamps
+
+
 def test_a_gap_reset_whose_own_value_left_the_backlog_takes_the_first_held_step_with_one():
     """The actuators/state backlog kept only the newest values (keep-last): the oldest held
     states have none. The reset starts at the first held step whose own value arrives, with it,
     not at the oldest with the value applied before the gap."""
-    rt, loop = runtime('speed')
-    rt.set_setpoint(1.5)
-    rt.set_applied(151.0, 10 * MS)
-    rt.on_state(10 * MS, state(), 0.01)
-    steps = [(610 + 10 * k) * MS for k in range(14)]
-    for k, s in enumerate(steps):
-        assert rt.on_state(s, state(), 1.0 + 0.001 * k) is None   # held: no value yet
+    rt, loop, steps = held_after_a_gap(151.0, 14)
     for k, s in enumerate(steps[4:]):                            # the first 4 values were lost
         rt.set_applied(97.0 - k, s)
     answered = rt.take_answers()
@@ -284,13 +291,7 @@ def test_a_gap_reset_without_any_held_steps_own_value_never_takes_one_from_befor
     gap (159.7 rad/s where the plant applied 153.2 at that step, and less later: the timed-out
     shaft spins down). It takes the first value after the held steps, at the held step nearest
     before it."""
-    rt, loop = runtime('speed')
-    rt.set_setpoint(1.5)
-    rt.set_applied(159.7, 10 * MS)
-    rt.on_state(10 * MS, state(), 0.01)
-    held = [(610 + 10 * k) * MS for k in range(5)]
-    for k, s in enumerate(held):
-        assert rt.on_state(s, state(), 1.0 + 0.001 * k) is None
+    rt, loop, held = held_after_a_gap(159.7, 5)
     rt.set_applied(120.0, 700 * MS)        # only values newer than every held state arrive
     rt.set_applied(119.0, 710 * MS)
     assert rt.last_reset == (held[-1], 120.0) and loop.resets[-1] == 120.0
