@@ -41,12 +41,19 @@ import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
 
+from auv_bringup_scripts.verbs.bringup import compose_default
 from auv_msgs_py import convert, qos, topics
 from tests.e2e.util import AUV, child_pid, CONTROLLERS, diag_values, joint_series, run_cli, \
     STOP_S, wait_for, wait_until
 from tests.support.probe import Probe
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+#: The tests that signal one node's process. With ``AUV_COMPOSE=1`` the vehicle is one process
+#: and those faults are the whole vehicle's: ``test_faults_composed.py`` tests them there.
+per_node = pytest.mark.skipif(compose_default(), reason='AUV_COMPOSE=1: this test signals one '
+                              "node's process; a composed vehicle's faults are "
+                              'tests/e2e/test_faults_composed.py')
 
 
 STATE_TIMEOUT = 0.5      #: controllers' default ``state_timeout`` [s]
@@ -90,6 +97,7 @@ def start_probe(ros_domain, setpoints, deep=False, udp_only=False):
     return probe
 
 
+@per_node
 def test_kill_9_recorder_then_plant_during_a_dive(procs, ros_domain, tmp_path):
     # deep queues: the respawned plant is found by its first actuators/state, which must not be
     # dropped by a probe that falls behind
@@ -199,6 +207,7 @@ def test_kill_9_recorder_then_plant_during_a_dive(procs, ros_domain, tmp_path):
                      r'is truncated: run auv bag repair', procs.log('bringup'))
 
 
+@per_node
 def test_sigstop_depth_controller_for_2_s(procs, ros_domain):
     setpoint = 3.0
     probe = start_probe(ros_domain, {'speed': 1.5, 'depth': setpoint, 'heading': 0.0}, deep=True,
@@ -352,6 +361,7 @@ def stall_speed_controller_at_2x(procs, ros_domain, stall, extra=()):
     return probe, procs.log('bringup'), float(np.median(before[-100:])), len(before)
 
 
+@per_node
 def test_a_controller_stall_at_2x_sim_time_pauses_the_simulation(procs, ros_domain):
     """The cause of the demo's silent propeller drop (159.7 -> 0.25 rad/s for 0.6 s): at
     real_time_factor 2 a wall-clock stall of a controller lasts twice as long in the simulated
@@ -376,6 +386,7 @@ def test_a_controller_stall_at_2x_sim_time_pauses_the_simulation(procs, ros_doma
     assert not any('propeller' in (s or '') for s in stale), stale
 
 
+@per_node
 def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domain):
     """With the plant's pacing off (max_lead 0) the stall is a real gap of > state_timeout in
     simulated time (it lasts until the plant's stamps say so). Whichever finds it first -- the
