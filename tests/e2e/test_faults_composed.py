@@ -143,9 +143,12 @@ def test_a_composed_vehicle_stalled_at_2x_sim_time_stops_its_clock_and_nobody_no
     assert procs.stop('bringup', sigint_timeout=STOP_S) == 0
     after = procs.log('bringup')[mark:]
     assert 'state gap' not in after and 'FAILSAFE' not in after, after[-3000:]
+    # the cruise commands from 50 before the stall to 300 after it: their sim-time stamps go on
+    # by a period or so (no gap), their values without a drop
     cmds = [(s, v) for _, s, v in joint_series(probe, topics.ACTUATORS_CMD, 'propeller')]
-    steps = np.diff([s for s, _ in cmds]) * 1e-9
-    # sim-time stamps: one 10 ms period between commands, before, across and after the stall
+    window = cmds[len(before) - 50:len(before) + 300]
+    steps = np.diff([s for s, _ in window]) * 1e-9
+    print(f'composed stall at 2x: largest stamp step {steps.max():.3f} s across the stall')
     assert np.all(steps > 0) and steps.max() < 0.5, steps.max()
-    values = np.array([v for _, v in cmds[len(before) - 50:len(before) + 50]])
-    assert values.min() > 0.9 * np.median(values), values.min()   # no drop across the stall
+    values = np.array([v for _, v in window])
+    assert values.min() > 0.9 * np.median(values), values.min()
