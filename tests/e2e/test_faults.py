@@ -207,6 +207,18 @@ def test_kill_9_recorder_then_plant_during_a_dive(procs, ros_domain, tmp_path):
                      r'is truncated: run auv bag repair', procs.log('bringup'))
 
 
+def start_trimmed_vehicle(procs, probe, setpoint, extra=(), processes=4):
+    """``auv bringup`` (and ``extra``) on UDP of a vehicle started at ``setpoint`` m and 1.5 m/s,
+    at 50 Hz (half what the in-test probe must keep up with: it compares every command); returns
+    once the depth loop has trimmed the buoyant vehicle there (5 s of its commands)."""
+    procs.start('bringup', [AUV, 'bringup', *extra, '--set', 'plant.initial_speed:=1.5',
+                            '--set', f'plant.initial_depth:={setpoint}',
+                            '--set', 'plant.publish_rate:=50.0'], env=procs.env(**UDP_ONLY))
+    wait_for(procs, 'bringup', rf'all {processes} processes ready', timeout=90)
+    assert probe.wait_for(lambda: len(joint_series(probe, topics.ACTUATORS_CMD,
+                                                   'stern_plane')) > 250, 60)
+
+
 @per_node
 def test_sigstop_depth_controller_for_2_s(procs, ros_domain):
     setpoint = 3.0
@@ -214,15 +226,7 @@ def test_sigstop_depth_controller_for_2_s(procs, ros_domain):
                         udp_only=True)
     pid = None
     try:
-        # 50 Hz halves what the in-test probe must keep up with (it compares every command)
-        procs.start('bringup', [AUV, 'bringup', '--set', 'plant.initial_speed:=1.5',
-                                '--set', f'plant.initial_depth:={setpoint}',
-                                '--set', 'plant.publish_rate:=50.0'],
-                    env=procs.env(**UDP_ONLY))
-        wait_for(procs, 'bringup', r'all 4 processes ready', timeout=90)
-        # the loop trims the buoyant vehicle at the setpoint: 5 s of its commands (50 Hz)
-        assert probe.wait_for(lambda: len(joint_series(probe, topics.ACTUATORS_CMD,
-                                                       'stern_plane')) > 250, 60)
+        start_trimmed_vehicle(procs, probe, setpoint)
         pid = child_pid(procs, 'bringup', 'depth_controller')
         t_stop, w_stop = time.monotonic(), time.time_ns()
         os.kill(pid, signal.SIGSTOP)

@@ -28,7 +28,8 @@ import numpy as np
 import pytest
 
 from auv_msgs_py import convert, topics
-from tests.e2e.test_faults import FIN_RATE_MAX, ground_truth_depths, start_probe, UDP_ONLY
+from tests.e2e.test_faults import FIN_RATE_MAX, ground_truth_depths, start_probe, \
+    start_trimmed_vehicle, UDP_ONLY
 from tests.e2e.util import AUV, child_pid, CONTROLLERS, diag_values, joint_series, STOP_S, \
     wait_for
 
@@ -59,13 +60,7 @@ def test_sigstop_of_a_composed_vehicle_for_2_s(procs, ros_domain):
     probe = start_probe(ros_domain, {'speed': 1.5, 'depth': setpoint, 'heading': 0.0}, deep=True,
                         udp_only=True)
     try:
-        procs.start('bringup', [AUV, 'bringup', '--compose', '--set', 'plant.initial_speed:=1.5',
-                                '--set', f'plant.initial_depth:={setpoint}',
-                                '--set', 'plant.publish_rate:=50.0'],
-                    env=procs.env(**UDP_ONLY))
-        wait_for(procs, 'bringup', r'all 1 processes ready', timeout=90)
-        assert probe.wait_for(lambda: len(joint_series(probe, topics.ACTUATORS_CMD,
-                                                       'stern_plane')) > 250, 60)
+        start_trimmed_vehicle(procs, probe, setpoint, extra=('--compose',), processes=1)
         w_stop, w_cont, mark = stall_vehicle(procs, probe, 2.0)
         # the aftermath: each controller's own OK, stamped after the resume, and 6 s of vehicle
         for c in CONTROLLERS:
