@@ -207,7 +207,10 @@ class LoopRuntime:
         stamp_ns, state, _ = held[k]
         self._reset(state, value, stamp_ns)
         self.needs_reset = False
-        self.answers.extend((s, self._update(st, dt)) for s, st, dt in held[k:])
+        # the step at the reset state is the loop's first, with nominal_dt as after any reset
+        # (its stored dt, from the held step before it, belongs to a step that was not run)
+        self.answers.append((stamp_ns, self._update(state, self.nominal_dt)))
+        self.answers.extend((s, self._update(st, dt)) for s, st, dt in held[k + 1:])
 
     def _reset(self, state, applied=None, stamp_ns=None):
         command = self.applied if applied is None else applied

@@ -234,13 +234,14 @@ def test_a_gap_reset_takes_the_applied_value_of_its_own_step_whatever_the_drain_
 
 
 def held_after_a_gap(before, n):
-    """A speed loop in control at ``before`` rad/s (stamp 10 ms), then ``n`` states from 610 ms
-    on, after a 0.6 s gap, all held (no applied value of theirs yet): ``(rt, loop, stamps)``."""
+    """A speed loop in control at ``before`` rad/s (stamp 10 ms), then ``n`` states 20 ms apart
+    (50 Hz, as the SIGSTOP fault test runs) from 610 ms on, after a 0.6 s gap, all held (no
+    applied value of theirs yet): ``(rt, loop, stamps)``."""
     rt, loop = runtime('speed')
     rt.set_setpoint(1.5)
     rt.set_applied(before, 10 * MS)
     rt.on_state(10 * MS, state(), 0.01)
-    stamps = [(610 + 10 * k) * MS for k in range(n)]
+    stamps = [(610 + 20 * k) * MS for k in range(n)]
     for k, s in enumerate(stamps):
         assert rt.on_state(s, state(), 1.0 + 0.001 * k) is None   # held: no value yet
     return rt, loop, stamps
@@ -256,6 +257,10 @@ def test_a_gap_reset_whose_own_value_left_the_backlog_takes_the_first_held_step_
     answered = rt.take_answers()
     assert [s for s, _ in answered] == steps[4:]                 # from the reset step on
     assert rt.last_reset == (steps[4], 97.0) and loop.resets[-1] == 97.0
+    # the first step after the reset is a first step (nominal_dt), not the 20 ms from a held
+    # step that never ran: that let a rate-limited fin move twice its first-step bound (CI)
+    assert [dt for _, dt in loop.updates[-len(answered):]] == pytest.approx(
+        [0.01] + [0.02] * (len(answered) - 1))
     assert not rt.pending
 
 
@@ -296,4 +301,5 @@ def test_a_gap_reset_without_any_held_steps_own_value_never_takes_one_from_befor
     rt.set_applied(119.0, 710 * MS)
     assert rt.last_reset == (held[-1], 120.0) and loop.resets[-1] == 120.0
     assert [s for s, _ in rt.take_answers()] == held[-1:]
+    assert loop.updates[-1][1] == pytest.approx(0.01)    # a first step: nominal_dt
     assert not rt.pending
