@@ -27,7 +27,7 @@ import re
 from auv_msgs_py.param_table import unit_of
 
 __all__ = ['Key', 'SIMPLE_KINDS', 'TABLE_DEFAULT', 'names', 'key', 'read_simple', 'defaults',
-           'markdown_table', 'parameter_key']
+           'markdown_table', 'reference', 'parameter_key']
 
 SIMPLE_KINDS = ('bool', 'number', 'integer', 'string')
 TABLE_DEFAULT = object()  #: :meth:`Key.read`: fall back on the table's default
@@ -35,7 +35,7 @@ TABLE_DEFAULT = object()  #: :meth:`Key.read`: fall back on the table's default
 
 @dataclass(frozen=True)
 class Key:
-    """One key of a system-file section."""
+    """One key of a section of a project file (system, scenario, mission)."""
 
     name: str
     kind: str            #: bool, number, integer, string, or list / mapping / section (own code)
@@ -120,6 +120,17 @@ def markdown_table(keys):
         out.append(f'| `{row.name}` | {row.allowed_text()} | '
                    f'{f"`{default}`" if default else ""} | {row.unit} | {row.description} |')
     return out
+
+
+def reference(title, intro, sections):
+    """
+    A file's reference as Markdown (``docs/<file>_file.md``): ``# title``, the ``intro``
+    paragraph, then one table per ``(section, keys)`` of ``sections``.
+    """
+    out = [f'# {title}', '', intro, '']
+    for section, keys in sections:
+        out += [f'## {section}', '', *markdown_table(keys), '']
+    return '\n'.join(out)
 
 
 def parameter_key(row, **change):

@@ -49,9 +49,9 @@ MissionDriver`), where a ``plant`` step changes the simulated plant with the sam
 from dataclasses import dataclass, field
 import math
 
+from auv_bringup_scripts import file_keys
 from auv_bringup_scripts.argtypes import did_you_mean
-from auv_bringup_scripts.file_keys import Key, key as row_of, markdown_table, names, \
-    parameter_key
+from auv_bringup_scripts.file_keys import Key, key as row_of, names, parameter_key
 from auv_bringup_scripts.launch.processes import SystemFileError
 from auv_bringup_scripts.yaml_lines import Checker, load_yaml_with_lines
 from auv_msgs_py.validate import SETPOINT_LIMITS, validate_setpoint, ValidationError
@@ -121,16 +121,15 @@ def _plant_rows():
 
 def reference():
     """The tables as Markdown: the text of ``docs/mission_file.md``."""
-    out = ['# Mission file reference (`auv bringup --mission`, `auv sim`)', '',
-           'Generated from `auv_bringup_scripts/mission.py` (`python -m '
-           'auv_bringup_scripts.mission > docs/mission_file.md`): every key, its kind, default, '
-           'range and unit. `auv bringup --mission FILE --dry-run` and `auv sim FILE` check a '
-           'file against these tables and name the line of each problem. The shipped missions '
-           'are in `auv_bringup_scripts/config/missions/`.', '']
-    for section, keys in (('mission', TOP), ('steps[i]', STEP), ('quantities', QUANTITY),
-                          ('plant', _plant_rows())):
-        out += [f'## {section}', '', *markdown_table(keys), '']
-    return '\n'.join(out)
+    return file_keys.reference(
+        'Mission file reference (`auv bringup --mission`, `auv sim`)',
+        'Generated from `auv_bringup_scripts/mission.py` (`python -m '
+        'auv_bringup_scripts.mission > docs/mission_file.md`): every key, its kind, default, '
+        'range and unit. `auv bringup --mission FILE --dry-run` and `auv sim FILE` check a '
+        'file against these tables and name the line of each problem. The shipped missions '
+        'are in `auv_bringup_scripts/config/missions/`.',
+        (('mission', TOP), ('steps[i]', STEP), ('quantities', QUANTITY),
+         ('plant', _plant_rows())))
 
 
 class MissionError(SystemFileError):

@@ -26,8 +26,8 @@ rclpy, no process.
 """
 import re
 
-from auv_bringup_scripts.file_keys import defaults, Key, key, markdown_table, names, \
-    read_simple
+from auv_bringup_scripts import file_keys
+from auv_bringup_scripts.file_keys import defaults, Key, key, names, read_simple
 from auv_bringup_scripts.foxglove_bridge import DEFAULT_HOST, DEFAULT_PORT
 
 __all__ = ['Key', 'TOP', 'POLICY', 'NODE', 'NODE_OWN', 'SPACING', 'RECORDER', 'MISSION_PLAYER',
@@ -154,15 +154,14 @@ def policy_defaults():
 
 def reference():
     """The tables as Markdown: the text of ``docs/system_file.md``."""
-    out = ['# System file reference (`auv bringup`)', '',
-           'Generated from `auv_bringup_scripts/launch/system_file.py` (`python -m '
-           'auv_bringup_scripts.launch.system_file > docs/system_file.md`); every key, its kind, '
-           'default, range and unit. `auv bringup --dry-run` checks a file against these tables '
-           'and names the line of each problem. The shipped file is '
-           '`auv_bringup_scripts/config/system.yaml`.', '']
-    for section, keys in SECTIONS.items():
-        out += [f'## {section}', '', *markdown_table(keys), '']
-    return '\n'.join(out)
+    return file_keys.reference(
+        'System file reference (`auv bringup`)',
+        'Generated from `auv_bringup_scripts/launch/system_file.py` (`python -m '
+        'auv_bringup_scripts.launch.system_file > docs/system_file.md`); every key, its kind, '
+        'default, range and unit. `auv bringup --dry-run` checks a file against these tables '
+        'and names the line of each problem. The shipped file is '
+        '`auv_bringup_scripts/config/system.yaml`.',
+        SECTIONS.items())
 
 
 if __name__ == '__main__':

@@ -29,7 +29,8 @@ scenario and a bringup with the same ``plant.*`` values meet the same models.
 from dataclasses import dataclass, field, replace
 import math
 
-from auv_bringup_scripts.file_keys import Key, markdown_table, names, parameter_key
+from auv_bringup_scripts import file_keys
+from auv_bringup_scripts.file_keys import Key, names, parameter_key
 from auv_bringup_scripts.yaml_lines import Checker, FileProblems, LineMap, load_yaml_with_lines
 from auv_model.parameters import PLANT_PARAMETERS
 from auv_msgs_py import loops as loops_registry
@@ -453,17 +454,15 @@ def environment(scn, mean=None):
 
 def reference():
     """The tables as Markdown: the text of ``docs/scenario_file.md``."""
-    out = ['# Scenario file reference (`auv sim`)', '',
-           'Generated from `auv_bringup_scripts/sim/scenario.py` (`python -m '
-           'auv_bringup_scripts.sim.scenario > docs/scenario_file.md`): every key, its kind, '
-           'default, range and unit. `auv sim FILE` checks a file against these tables and names '
-           'the line of each problem. The shipped scenarios are in '
-           '`auv_bringup_scripts/config/scenarios/`; a mission file (`mission:`) runs as a '
-           "scenario too. Keys named `plant.X` are the plant node's parameter X, with its range.",
-           '']
-    for section, keys in SECTIONS.items():
-        out += [f'## {section}', '', *markdown_table(keys), '']
-    return '\n'.join(out)
+    return file_keys.reference(
+        'Scenario file reference (`auv sim`)',
+        'Generated from `auv_bringup_scripts/sim/scenario.py` (`python -m '
+        'auv_bringup_scripts.sim.scenario > docs/scenario_file.md`): every key, its kind, '
+        'default, range and unit. `auv sim FILE` checks a file against these tables and names '
+        'the line of each problem. The shipped scenarios are in '
+        '`auv_bringup_scripts/config/scenarios/`; a mission file (`mission:`) runs as a '
+        "scenario too. Keys named `plant.X` are the plant node's parameter X, with its range.",
+        SECTIONS.items())
 
 
 if __name__ == '__main__':
