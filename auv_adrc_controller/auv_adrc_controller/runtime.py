@@ -44,11 +44,12 @@ The three controller nodes and the headless simulator ``auv sim`` both drive a l
   yet is *held*: :meth:`LoopRuntime.on_state` returns None for it and for the states after it,
   until the value of its step (or a later one) arrives; then the loop resets at the first held
   step whose own value is known -- the older held steps, whose values the backlog no longer holds,
-  are dropped -- and answers the held steps from there in order
-  (:meth:`LoopRuntime.take_answers`). At most :attr:`LoopRuntime.MAX_HELD` states are held (three
-  backlogs' depth: rclpy's EventsExecutor drains one subscription's whole backlog, and what
-  arrives meanwhile, before the next one's); then the reset takes the newest value not after its
-  step.
+  are dropped; lacking every held step's own value, at the newest held step before the oldest
+  later value, with that value (:meth:`LoopRuntime._release`) -- and answers the held steps from
+  there in order, the first with ``nominal_dt`` (:meth:`LoopRuntime.take_answers`). At most
+  :attr:`LoopRuntime.MAX_HELD` states are held (three backlogs' depth: rclpy's EventsExecutor
+  drains one subscription's whole backlog, and what arrives meanwhile, before the next one's);
+  then the reset takes the newest value not after its step.
 """
 import collections
 import functools

@@ -60,6 +60,9 @@ def _plant_key(name, parameter, **change):
     return replace(row, description=f'{row.description} (plant.{parameter})')
 
 
+#: The range of ``mismatch`` given as one scale of every coefficient.
+_SCALE = (0.1, 10.0)
+
 # ------------------------------------------------------------------------------------ tables
 
 #: ``scenario``: the file's one top-level key.
@@ -78,7 +81,8 @@ TOP = (
         low=0, high=_PLANT['seed'][4]),
     Key('mismatch', 'mapping', None, 'the simulated vehicle against the nominal one the '
         'controllers are designed on: one scale of every hydrodynamic coefficient (a number '
-        '0.1 .. 10; 1.3 = +30 %), or a random draw (table "scenario.mismatch")'),
+        f'{_SCALE[0]:g} .. {_SCALE[1]:g}; 1.3 = +30 %), or a random draw (table '
+        '"scenario.mismatch")'),
     Key('controllers', 'section', None, "per loop (speed, depth, heading): the loop node's ROS "
         'parameters, as `auv param describe` lists them'),
     Key('setpoints', 'list', None, 'entries of table "scenario.setpoints[i]", times not '
@@ -250,7 +254,7 @@ def scenario_from_dict(d, source='<scenario>', prefix='scenario.'):
     kw['initial'] = _section(ck, d, 'initial', prefix, INITIAL)
     kw['current'] = _section(ck, d, 'current', prefix, CURRENT)
     kw['noise'] = _section(ck, d, 'noise', prefix, NOISE)
-    kw['seed'] = _number(ck, d, row['seed'], prefix, default=0)
+    kw['seed'] = _number(ck, d, row['seed'], prefix, default=row['seed'].default)
     kw['mismatch'] = _mismatch(ck, d, prefix)
     ctl = ck.mapping(d, 'controllers', prefix, LineMap()) or {}
     ck.unknown_keys(ctl, LOOPS, f'{prefix}controllers.')
@@ -283,7 +287,7 @@ def _mismatch(ck, d, prefix):
     if mm is None:
         return None
     if not isinstance(mm, dict):
-        return _number(ck, d, Key('mismatch', 'number', None, '', '', 0.1, 10.0), prefix)
+        return _number(ck, d, Key('mismatch', 'number', None, '', '', *_SCALE), prefix)
     ck.unknown_keys(mm, names(MISMATCH), f'{prefix}mismatch.')
     spread, seed = (_number(ck, mm, row, f'{prefix}mismatch.', default=row.default)
                     for row in MISMATCH)
@@ -316,7 +320,7 @@ def _setpoints(ck, d, prefix, current):
                 continue
             if key == 'current':
                 cur = _section(ck, sp, 'current', f'{where}.', SETPOINT_CURRENT)
-                if not cur and not ck.mapping(sp, 'current', f'{where}.', None):
+                if not v and (v is None or isinstance(v, dict)):   # (not a mapping: refused)
                     ck.fail(ck.line_of(sp, 'current'), f'{where}.current',
                             'name at least one of north, east, down')
                 for j, axis in enumerate(('north', 'east', 'down')):

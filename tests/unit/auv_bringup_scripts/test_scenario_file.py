@@ -85,3 +85,13 @@ def test_a_value_is_accepted_exactly_when_its_row_allows_it(key, value):
     assert ok, d
     got = getattr(scn, key[0]) if len(key) == 1 else getattr(scn, key[0])[key[1]]
     assert got == pytest.approx(float(value))
+
+
+def test_a_setpoint_current_that_is_not_a_mapping_is_refused_once():
+    """The check of an empty current entry once asked for the mapping a second time, and a value
+    that is not one was reported twice."""
+    with pytest.raises(sim.ScenarioError) as exc:
+        sim.scenario_from_dict({'setpoints': [{'t': 1.0, 'current': 0.3}]})
+    assert [key for _, key, _ in exc.value.errors] == ['scenario.setpoints[0].current']
+    with pytest.raises(sim.ScenarioError, match='name at least one of north, east, down'):
+        sim.scenario_from_dict({'setpoints': [{'t': 1.0, 'current': None}]})
