@@ -217,12 +217,7 @@ class LoopNode(Node):
 
     def _publish_command(self, stamp_ns, u):
         self.pub_cmd.publish(convert.build_joint_command(self.joint, u, stamp_ns))
-        # The debug array only while something subscribes (a plot, a recorder, a probe): it is
-        # volatile, so a subscriber cannot tell, and a vehicle nobody watches saves a message
-        # build and a publish per step and loop (three of the ten or so messages of a step).
-        if self.pub_debug.get_subscription_count():
-            labels, values = self.rt.loop.debug
-            self.pub_debug.publish(convert.build_debug(labels, values))
+        shell.publish_watched(self.pub_debug, lambda: convert.build_debug(*self.rt.loop.debug))
 
     def on_actuators(self, msg):
         try:

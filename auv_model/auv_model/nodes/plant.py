@@ -212,17 +212,14 @@ class PlantNode(Node):
                                       pose_covariance=self.pose_cov,
                                       twist_covariance=self.twist_cov, **ids)
         self.pub_odom.publish(odom)
-        # What only observers read (ground truth, the ENU twin, /tf) is built and sent only while
-        # some subscriber is matched: the topics are volatile, so a subscriber cannot tell, and a
-        # vehicle nobody watches saves up to three of the ten or so messages of a step.
-        if self.pub_truth.get_subscription_count():
-            self.pub_truth.publish(convert.build_odometry(truth.position, truth.quaternion,
-                                                          truth.nu, stamp, **ids))
-        if self.pub_enu is not None and self.pub_enu.get_subscription_count():
-            self.pub_enu.publish(convert.odometry_to_enu(odom))
-        if self.pub_tf is not None and self.pub_tf.get_subscription_count():
-            self.pub_tf.publish(self.tf_msg(transforms=[convert.build_transform(
-                meas.position, meas.quaternion, stamp, **ids)]))
+        # what only observers read: built and sent while some subscriber is matched
+        shell.publish_watched(self.pub_truth, lambda: convert.build_odometry(
+            truth.position, truth.quaternion, truth.nu, stamp, **ids))
+        if self.pub_enu is not None:
+            shell.publish_watched(self.pub_enu, lambda: convert.odometry_to_enu(odom))
+        if self.pub_tf is not None:
+            shell.publish_watched(self.pub_tf, lambda: self.tf_msg(transforms=[
+                convert.build_transform(meas.position, meas.quaternion, stamp, **ids)]))
         act = self.rt.plant.actuators
         self.pub_act.publish(convert.build_joint_state(
             {JOINT_STERN_PLANE: act.stern_plane, JOINT_RUDDER: act.rudder,

@@ -38,8 +38,8 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rcl_interfaces.msg import SetParametersResult
 
 __all__ = ['declare', 'declare_many', 'refuse', 'accept', 'to_qos_profile', 'policy_strings',
-           'make_executor', 'executor_kind', 'with_message_info', 'run_node', 'run_nodes',
-           'TeardownWatchdog']
+           'make_executor', 'executor_kind', 'with_message_info', 'publish_watched', 'run_node',
+           'run_nodes', 'TeardownWatchdog']
 
 
 def declare(node, name, default, description, low=None, high=None, read_only=False,
@@ -252,6 +252,19 @@ class MessageInfoCallback:
 def with_message_info(callback):
     """``callback(msg, info)`` wrapped for either executor (see :class:`MessageInfoCallback`)."""
     return MessageInfoCallback(callback)
+
+
+def publish_watched(publisher, build):
+    """
+    Publish ``build()`` only while ``publisher`` has a matched subscription.
+
+    For the topics only observers read (a controller's debug array; the plant's ground truth,
+    ENU odometry and /tf): they are volatile, so a subscriber cannot tell whether a sample was
+    built before it matched, and a vehicle nobody watches saves the build and the publish of
+    up to six of the ten or so messages of a step.
+    """
+    if publisher.get_subscription_count():
+        publisher.publish(build())
 
 
 def takes_message_info(node):
