@@ -13,11 +13,12 @@ export RMW_IMPLEMENTATION := rmw_fastrtps_cpp
 export ROS_LOG_DIR ?= $(CURDIR)/.venv/ros_log
 PYTEST := $(BIN)/python -m pytest
 
-.PHONY: venv tf2 test test-faults lint demo bench soak clean clean-cache help
+.PHONY: venv tf2 test test-faults test-compose lint demo bench soak clean clean-cache help
 help:
 	@echo "make demo   - set up .venv (first run only) and run the demo"
 	@echo "make test   - set up .venv (first run only) and run the test suite"
 	@echo "make test-faults - fault, two-host and bad-input tests (serial, ~3 min)"
+	@echo "make test-compose - the tests whose bringup runs the shipped vehicle, composed (~3 min)"
 	@echo "make lint   - the packages' ament lint tests (flake8, pep257; copyright skips: no wheel)"
 	@echo "make bench  - run every benchmark and write benchmarks/results/summary.json"
 	@echo "make tf2    - generate tf2_msgs into .venv (then the plant publishes /tf); part of venv"
@@ -62,6 +63,15 @@ test: $(STAMP) $(TF2_STAMP)
 # otherwise.
 test-faults: $(STAMP)
 	$(PYTEST) tests/e2e -p no:cacheprovider -rs
+
+# The tests whose `auv bringup` runs the shipped vehicle without choosing a mode, again with
+# composed vehicles (AUV_COMPOSE=1; tests/support/modes.py): two vehicles and the live view. The
+# other tests start their nodes themselves, pick the mode explicitly (test_lockstep,
+# test_faults_composed, the composed bringup test) or signal one node's process (skipped composed).
+test-compose: $(STAMP) $(TF2_STAMP)
+	AUV_COMPOSE=1 $(PYTEST) -p no:cacheprovider -rs \
+	  tests/integration/test_bringup_real.py::test_two_vehicles_each_follow_their_own_setpoint \
+	  tests/integration/test_foxglove_live.py
 
 # The four packages' ament lint tests (test/test_flake8.py, test_pep257.py, test_copyright.py),
 # as `colcon test` runs them; their config is each package's setup.cfg [flake8].

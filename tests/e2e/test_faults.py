@@ -41,20 +41,13 @@ import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
 
-from auv_bringup_scripts.verbs.bringup import compose_default
 from auv_msgs_py import convert, qos, topics
 from tests.e2e.util import AUV, child_pid, CONTROLLERS, diag_values, joint_series, run_cli, \
     STOP_S, wait_for, wait_until
+from tests.support.modes import per_node
 from tests.support.probe import Probe
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
-
-#: The tests that signal one node's process. With ``AUV_COMPOSE=1`` the vehicle is one process
-#: and those faults are the whole vehicle's: ``test_faults_composed.py`` tests them there.
-per_node = pytest.mark.skipif(compose_default(), reason='AUV_COMPOSE=1: this test signals one '
-                              "node's process; a composed vehicle's faults are "
-                              'tests/e2e/test_faults_composed.py')
-
 
 STATE_TIMEOUT = 0.5      #: controllers' default ``state_timeout`` [s]
 CMD_TIMEOUT = 0.5        #: plant's default ``cmd_timeout`` [s]

@@ -22,6 +22,7 @@ import pytest
 from auv_bringup_scripts.launch.procutil import pid_alive
 from tests.integration import test_bringup
 from tests.integration.test_bringup import STOP_S
+from tests.support.modes import per_node, processes
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -95,9 +96,10 @@ def replay_outage(rec, back_s):
             'worst_diff_m': float(np.abs(observed[keep] - predicted).max())}
 
 
+@per_node   # composed, the kill takes the whole vehicle: the composed test below
 def test_default_bringup_dives_to_10_m_and_survives_a_killed_controller(procs):
     procs.start('bringup', [AUV, 'bringup'])
-    wait_for(procs, 'bringup', r'all 4 processes ready', timeout=40)
+    wait_for(procs, 'bringup', rf'all {processes()} processes ready', timeout=40)
     # every setpoint the replay below uses is one the user gave (a heading loop without one
     # holds the heading it first saw, reported only on /diagnostics)
     for kind, value in (('speed', '1.5'), ('heading', '0')):
@@ -138,7 +140,7 @@ def test_default_bringup_dives_to_10_m_and_survives_a_killed_controller(procs):
 
 def test_two_vehicles_each_follow_their_own_setpoint(procs):
     procs.start('bringup', [AUV, 'bringup', '--vehicles', '2'])
-    wait_for(procs, 'bringup', r'all 8 processes ready', timeout=60)
+    wait_for(procs, 'bringup', rf'all {processes(2)} processes ready', timeout=60)
     start = [probe(procs, f'p{i}', f'/auv{i}/odom', 1.0) for i in (1, 2)]
     assert abs(start[1]['east'] - start[0]['east'] - 20.0) < 1.0  # distinct initial positions
     for i, speed in ((1, '1.0'), (2, '1.5')):

@@ -19,6 +19,7 @@ import time
 
 import pytest
 
+from tests.support.modes import processes
 from tests.support.probe import Probe, wait_for
 
 websockets_sync = pytest.importorskip('websockets.sync.client')
@@ -117,7 +118,7 @@ def test_live_view_serves_channels_rates_and_survives_a_bad_client(procs):
                                    r'\(bound to 127\.0\.0\.1\)', procs.log('bringup')), 60)
     assert m, procs.log('bringup')[-3000:]
     port = int(m.group(1))
-    assert wait_for(lambda: 'all 5 processes ready' in procs.log('bringup'), 130), \
+    assert wait_for(lambda: f'all {processes(others=1)} processes ready' in procs.log('bringup'), 130), \
         procs.log('bringup')[-3000:]
     probe = Probe(procs.domain_id)
     clients = []
@@ -215,7 +216,7 @@ def test_live_view_serves_channels_rates_and_survives_a_bad_client(procs):
             except Exception:  # noqa: B902 - closing anyway
                 pass
         probe.close()
-    assert procs.stop('bringup', sigint_timeout=40.0) == 0   # five processes, one by one
+    assert procs.stop('bringup', sigint_timeout=40.0) == 0   # the processes one by one
 
 
 def test_bag_play_serves_the_replay_to_foxglove_one_frame_per_vehicle(procs, tmp_path):
