@@ -57,7 +57,7 @@ from .adrc import Adrc, adrc_control
 from .eso import (eso_reset, linear_eso_step, LinearESO, M_N as ESO_M_N, nonlinear_eso_step,
                   NonlinearESO, rate_aided_eso_step, RateAidedESO)
 from .laws import LinearLaw, Nlsef
-from .loops import depth_rate, nearest_angle, unwrap_step
+from .loops import at_surface, depth_rate, nearest_angle, unwrap_step
 from .pid import (DepthCascadePid, P_NP, Pid, pid_reset, pid_step, Q_I,  # noqa: F401 (Q_I: tests)
                   ref_filter_step, ssa_kernel)
 from .td import FhanTD, ImprovedTD, LinearTD, TD_FHAN, TD_IMPROVED, TD_LINEAR, TD_NONE, td_step
@@ -85,7 +85,7 @@ A_NP = A_MAT0 + 2 * A_MATN
 # ADRC block state: TD x1 x2, ESO z0..z3, u, v1, v2, u0
 S_X1, S_X2, S_Z, S_U, S_V1, S_V2, S_U0 = 0, 1, 2, 6, 7, 8, 9
 S_NS = 10
-# loop header
+# loop header (depth: L_A the PID reference-filter bandwidth, L_B surface_depth)
 L_TYPE, L_A, L_B, L_C = 0, 1, 2, 3
 L_BLK1 = 4
 L_BLK2 = L_BLK1 + A_NP
@@ -167,6 +167,7 @@ def compile_loop(kind, loop, dt0=0.01, dt=None):
             p[L_TYPE] = SPEED_PID
             _pack_pid(loop.core, p, L_BLK1)
     elif kind == 'depth' and isinstance(loop, DepthLoop):
+        p[L_B] = loop.design['surface_depth']
         if loop.controller == 'pid':
             c = loop.core
             if not isinstance(c, DepthCascadePid):
@@ -301,13 +302,18 @@ def _loop_update(p, s, sp, z, th, psi, u, q, r, dt, mat):
     if typ == DEPTH_ADRC:
         s[2 + S_U] = th                  # the virtual input actually applied is the pitch
         theta_d = _adrc_update(p, L_BLK1, s, 2, sp, z, dt, mat, 0.0)
+        if at_surface(sp, z, p[L_B]):    # level pitch
+            theta_d = 0.0
         s[1] = theta_d
         return _adrc_update(p, L_BLK2, s, 2 + S_NS, theta_d, th, dt, mat, q)
     if typ == DEPTH_ADRC3:
         return _adrc_update(p, L_BLK1, s, 2, sp, z, dt, mat, 0.0)
     if typ == DEPTH_PID:
         s[0] = ref_filter_step(s[0], sp, dt, p[L_A])
-        theta_d = _pid_update(p, L_BLK1, s, 2, s[0], z, dt, True, 0.0)
+        if at_surface(sp, z, p[L_B]):    # level pitch, outer PI frozen
+            theta_d = 0.0
+        else:
+            theta_d = _pid_update(p, L_BLK1, s, 2, s[0], z, dt, True, 0.0)
         s[1] = theta_d
         return _pid_update(p, L_BLK2, s, 2 + S_NS, theta_d, th, dt, True, q)
     s[0] = unwrap_step(s[0], psi)        # continuous yaw

@@ -77,6 +77,30 @@ reference 3.h) and through the fin-rate limit; pitch is not limited (it reached 
 so it overshoots heavily. The cascade limits the pitch command (``theta_max``) and keeps the fin
 small. **Cascade is the default.**
 
+**Surface rule (not in the paper).** A depth setpoint shallower than ``surface_depth`` (default 0.5
+m) is the surface, and while the measured depth is shallower than that too, both cascades (ADRC and
+PID) command level pitch, ``theta_d = 0``: the inner pitch loop keeps the vehicle level and its
+positive buoyancy floats it up and holds it awash. The outer ADRC keeps running with its output
+unused (its ESO is fed the measured pitch either way, so its estimates are current when the vehicle
+leaves the surface); the outer PI is frozen (no windup). A deeper setpoint or a deeper vehicle is
+the normal cascade: ``auv setpoint depth 0`` from 10 m climbs at ``theta_max`` to 0.5 m, then
+floats. ``surface_depth = 0`` switches the rule off; the single third-order loop has no pitch
+command and ignores it. Why: at the waterline the depth loop is asked to hold a depth that the
+hull's buoyancy already fixes (the surface model of :func:`auv_model.dynamics.submerged_fraction`
+makes heave stiff), so the pitch it commands no longer moves the vehicle up or down and, under way,
+the vehicle pitches up out of control. Seen (headless, 1.5 m/s, held at the depth first measured at
+the surface): pitch +21 deg with the stern plane saturated nose-down and the surge falling from
+1.45 to 0.29 m/s; which is consistent with heave pinned at the surface, so that pitch becomes angle
+of attack and the hull's Munk moment is not relieved by the vehicle rising. With the plant's sensor
+noise on (``disturbed_step_10m``'s levels) the everyday start from rest at the surface (speed 1.5
+m/s, held there 60 s, then a 5 m dive; ``test_everyday_start.py``) passed for 14 / 12 / 12 of 20
+noise seeds without the rule for ``adrc_improved`` / ``adrc_fhan`` / ``ladrc`` with the tuned
+gains, and 20 of 20 with it. PID's inner pitch loop cannot hold the vehicle level there with or
+without the rule (0 of 20; the test's strict xfail): a fixed PID designed at 1.5 m/s, while ADRC's
+observer takes the surface's extra pitch moment as disturbance. The rule needs pitch-observer
+bandwidth: at half the tuned ``omega_o_pitch`` the linear ESO fails every seed with it (9 of 20
+without), the rate-aided ESO passes all 20.
+
 **Trim note (plant finding).** With Prestero's own buoyancy and heave-drag pair (B = 308 N, i.e.
 9 N positively buoyant, ``Z_ww = -131``) steady level flight needs -10.9 deg of stern plane at
 1.54 m/s and -20.9 deg, beyond the 13.6 deg limit, at 1 m/s: the hull lift needs a heave
@@ -115,6 +139,12 @@ from .td import FhanTD, ImprovedTD, LinearTD
 __all__ = ['SpeedLoop', 'DepthLoop', 'HeadingLoop', 'make_loop', 'default_design',
            'compare_depth_structures']
 
+#: Default ``surface_depth`` [m]: a depth setpoint shallower than this is the surface, and a
+#: vehicle shallower than this is there; then the cascades hold level pitch (module docstring).
+#: About 2.5 hull diameters: the hull is awash at 0 m and dry at -0.19 m.
+SURFACE_DEPTH = 0.5
+#: :attr:`DepthLoop.mode` while the surface rule holds the pitch level.
+SURFACE_MODE = 'at the surface: level pitch, the buoyancy holds the depth'
 TD_KINDS = ('linear', 'fhan', 'improved')
 LAW_KINDS = ('linear', 'nlsef')
 
@@ -175,7 +205,7 @@ def default_design(kind: str, u0: float = 1.5, params=None) -> Dict[str, Any]:
                 'b0_depth3': d.b0_depth3, 'omega_c': wc_out, 'omega_o': 5.0 * wc_out,
                 'omega_c_pitch': wc_in, 'omega_o_pitch': 5.0 * wc_in, 'td_r': 0.04,
                 'td_omega': wc_out, 'td_h0': 1.0 / wc_out, 'theta_max': math.radians(10.0),
-                'u_max': p.fin_max, 'rate_limit': p.fin_rate_max,
+                'surface_depth': SURFACE_DEPTH, 'u_max': p.fin_max, 'rate_limit': p.fin_rate_max,
                 'pid': {'kpz': 0.1 * 1.5 / u0 * 4.0, 'tz': 50.0, 'kp_theta': 5.0, 'kd_theta': 2.0,
                         'ki_theta': 0.3, 'w_dz': wc_out}}
     if kind == 'heading':
@@ -245,6 +275,8 @@ def nearest_angle(base, target):
 
 class _Loop:
     controller: str
+    #: What the last update did when it is not plain tracking (``/diagnostics`` text), or None.
+    mode: Optional[str] = None
 
     @property
     def debug(self) -> Tuple[Tuple[str, ...], Tuple[float, ...]]:
@@ -299,6 +331,12 @@ class SpeedLoop(_Loop):
         return self.core.update(setpoint, float(state.nu[0]), dt)
 
 
+@kernel
+def at_surface(setpoint, z, surface_depth):
+    """The surface rule of the depth cascades (:meth:`DepthLoop.at_surface`)."""
+    return surface_depth > 0.0 and setpoint < surface_depth and z < surface_depth
+
+
 class DepthLoop(_Loop):
     """
     Depth [m, positive down] -> stern plane [rad]; cascade or single third-order ADRC, or PID.
@@ -349,16 +387,27 @@ class DepthLoop(_Loop):
         else:
             self.core.reset(z, command, zdot)
 
+    def at_surface(self, setpoint: float, z: float) -> bool:
+        """
+        Whether the cascade holds level pitch: the setpoint and the measured depth ``z`` both
+        shallower than ``surface_depth`` (0: never; module docstring).
+        """
+        return at_surface(setpoint, z, self.design['surface_depth'])
+
     def update(self, setpoint: float, state, dt: float) -> float:
         """Return the stern-plane command [rad] for the depth setpoint [m]."""
         z, th, q = float(state.position[2]), float(state.euler[1]), float(state.nu[4])
-        if self.controller == 'pid':
-            return self.core.update(setpoint, z, th, q, dt)
-        if self.structure == 'single':
+        if self.structure == 'single' and self.controller != 'pid':
             return self.core.update(setpoint, z, dt)
+        surface = self.at_surface(setpoint, z)
+        self.mode = SURFACE_MODE if surface else None
+        if self.controller == 'pid':
+            return self.core.update(setpoint, z, th, q, dt, level=surface)
         outer = self.outer
         outer.u = th                     # the virtual input actually applied is the pitch
-        theta_d = outer.update(setpoint, z, dt)
+        theta_d = outer.update(setpoint, z, dt)   # runs at the surface too (module docstring)
+        if surface:
+            theta_d = 0.0
         self.theta_d = theta_d
         return self.inner.update(theta_d, th, dt, y_rate=q)
 

@@ -287,10 +287,15 @@ class DepthCascadePid:
         self.inner.reset(theta, delta)
         self.theta_d = float(theta)
 
-    def update(self, z_ref: float, z: float, theta: float, q: float, dt: float) -> float:
-        """One step; return the stern-plane command [rad]."""
+    def update(self, z_ref: float, z: float, theta: float, q: float, dt: float,
+               level: bool = False) -> float:
+        """
+        One step; return the stern-plane command [rad]. ``level``: hold ``theta_d = 0`` with
+        the outer PI frozen (no windup; the reference filter goes on), the surface rule of
+        :class:`auv_adrc_controller.loops.DepthLoop`.
+        """
         self.z_d = ref_filter_step(self.z_d, float(z_ref), float(dt), self.w_dz)
-        self.theta_d = self.outer.update(self.z_d, z, dt, y_rate=0.0)
+        self.theta_d = 0.0 if level else self.outer.update(self.z_d, z, dt, y_rate=0.0)
         return self.inner.update(self.theta_d, theta, dt, y_rate=q)
 
     @property

@@ -51,6 +51,8 @@
     td_h0: auto
     # theta_max [rad]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 1.39626], used as given; in effect: /diagnostics in_effect.theta_max
     theta_max: auto
+    # surface_depth [m]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0, 10], used as given; in effect: /diagnostics in_effect.surface_depth
+    surface_depth: auto
     # u_max [rad]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 1.5708], used as given; in effect: /diagnostics in_effect.u_max
     u_max: auto
     # rate_limit [rad/s]: auto = the family's tuned value (config/tuned_gains.yaml, at u0 = 1.5 m/s) where there is one, else derived from the decoupled model at u0; or a number in [0.001, 100], used as given; in effect: /diagnostics in_effect.rate_limit

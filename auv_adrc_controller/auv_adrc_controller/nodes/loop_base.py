@@ -337,7 +337,7 @@ class LoopNode(Node):
             # reported twice: at once, and by the next 1 Hz status, so a late listener sees it
             level, text = convert.DIAG_ERROR, self.gap_text
         else:
-            level, text = convert.DIAG_OK, 'tracking'
+            level, text = convert.DIAG_OK, self.rt.loop.mode or 'tracking'
         self.pub_diag.publish(convert.build_diagnostics(
             self.get_fully_qualified_name(), level, text, values,
             self.get_clock().now().nanoseconds))

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from auv_adrc_controller.engine import run_loops
-from auv_adrc_controller.loops import _simulate, default_design, make_loop, step_metrics
+from auv_adrc_controller.loops import _simulate, default_design, make_loop, step_metrics, \
+    SURFACE_MODE
 from auv_model.params import Remus100Params
 from auv_model.state import VehicleState
 from auv_model.subsystems import decouple
@@ -139,3 +140,34 @@ def test_factory_validation():
     with pytest.raises(ValueError, match='omega_c'):
         make_loop('heading', omega_c=-1.0)
     assert set(default_design('depth')) >= {'b0_pitch', 'omega_c', 'structure'}
+
+
+@pytest.mark.parametrize('controller', ['adrc', 'pid'])
+def test_surface_rule_levels_the_pitch_command(controller):
+    """Setpoint and vehicle shallower than ``surface_depth``: theta_d = 0 (the outer PI frozen);
+    deeper on either count, or with the rule off, the cascade's own pitch command."""
+    loop = make_loop('depth', controller=controller)
+    below = VehicleState.from_euler([0, 0, 0.3], [0, 0.05, 0], [1.5, 0, 0, 0, 0, 0])
+    loop.reset(below, 0.0)
+
+    def theta_d(sp, state):
+        loop.update(sp, state, 0.01)
+        return loop.core.theta_d if controller == 'pid' else loop.theta_d
+
+    held = loop.core.outer.integral if controller == 'pid' else None
+    for _ in range(50):
+        assert theta_d(0.0, below) == 0.0                         # at the surface: level
+    if controller == 'pid':
+        assert loop.core.outer.integral == held                   # frozen, no windup
+    assert loop.mode == SURFACE_MODE                              # /diagnostics says so
+    assert theta_d(0.4, below) == 0.0                             # 0.4 m is the surface too
+    deeper = dataclasses.replace(below, position=np.array([0.0, 0.0, 0.6]))
+    first = theta_d(0.0, deeper)                                  # climbing to it: nose up
+    assert 0.0 < first <= math.radians(10.0)
+    leaving = theta_d(5.0, below)                                 # a dive: the outer's output
+    assert leaving != 0.0 and loop.mode is None
+    assert leaving == (loop.core.outer.u if controller == 'pid' else loop.outer.u)
+    off = make_loop('depth', controller=controller, surface_depth=0.0)
+    off.reset(below, 0.0)
+    off.update(0.0, below, 0.01)
+    assert (off.core.theta_d if controller == 'pid' else off.theta_d) > 0.0

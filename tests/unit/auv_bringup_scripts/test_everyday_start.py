@@ -39,3 +39,41 @@ def test_every_family_gets_under_way_from_rest_and_dives(family):
     dived = r.t > 120.0
     assert np.all(np.abs(depth[dived] - 5.0) < 0.5), (depth[dived].min(), depth[dived].max())
     assert np.all(np.abs(u[dived] - 1.5) < 0.15)
+
+
+#: The sensor noise of the disturbed scenarios (``disturbed_step_10m.yaml``).
+NOISE = {'depth': 0.02, 'attitude': 0.002, 'rate': 0.002, 'velocity': 0.01}
+SEEDS = range(10)
+
+
+def noisy_start(variants, seed, **depth):
+    """The everyday start with sensor noise (seed ``seed``); whether it kept the vehicle level
+    (pitch within 10 deg) at the surface, got it to 1.5 m/s and dived to 5 m."""
+    scn = sim.scenario_from_dict({
+        'name': 'from_rest_noisy', 'duration': 150.0, 'initial': {'speed': 0.0},
+        'noise': NOISE, 'seed': seed,
+        'setpoints': [{'t': 0.0, 'speed': 1.5, 'heading_deg': 0.0}, {'t': 60.0, 'depth': 5.0}],
+        'controllers': {'speed': dict(variants), 'heading': dict(variants),
+                        'depth': {**variants, **depth}}})
+    r = sim.run(scn, backend='compiled')
+    u, depth_m, pitch = r.nu[:, 0], r.position[:, 2], np.degrees(r.euler[:, 1])
+    under_way = (r.t > 40.0) & (r.t < 60.0)
+    return bool(r.stable and np.all(np.abs(u[under_way] - 1.5) < 0.15)
+                and np.max(np.abs(pitch[r.t < 60.0])) < 10.0
+                and np.all(np.abs(depth_m[r.t > 120.0] - 5.0) < 0.5))
+
+
+@pytest.mark.parametrize('family', sorted(f for f in FAMILIES if f != 'pid'))
+def test_with_sensor_noise_every_adrc_family_starts_level_on_every_seed(family):
+    """The surface rule (``loops`` module docstring, ``surface_depth``): the noise the plant's
+    sensors add does not pitch the vehicle up at the surface, on any of the seeds."""
+    failed = [s for s in SEEDS if not noisy_start(FAMILIES[family], s)]
+    assert not failed, f'{family}: seeds {failed} pitched up at the surface or did not dive'
+
+
+def test_without_the_surface_rule_noise_pitches_the_vehicle_up_at_the_surface():
+    """What the rule is for (and that the check above can fail): the same starts with
+    ``surface_depth = 0``, depth regulated at the waterline, lose some seeds."""
+    failed = [s for s in SEEDS if not noisy_start(FAMILIES['adrc_improved'], s,
+                                                  surface_depth=0.0)]
+    assert failed, 'every seed passed without the surface rule'
