@@ -24,27 +24,37 @@ Sections (metric definitions: reference section 5, :mod:`auv_adrc_controller.met
   mismatch (``mismatch: 1.3``): ``step_10m`` (0 -> 10 m), ``staircase`` (0 -> 5 -> 10 -> 15 -> 8 m
   every 60 s) and ``sine`` (10 + 3 sin(2 pi t / 80) m, setpoint updated every 0.5 s; overshoot
   and settling are not defined for it and reported as null). Controllers ``adrc_improved``,
-  ``adrc_fhan``, ``ladrc``, ``pid`` with the tuned defaults of
+  ``adrc_fhan``, ``ladrc``, ``adrc_rate`` (rate-aided ESO), ``pid`` with the tuned defaults of
   ``auv_adrc_controller/config/tuned_gains.yaml`` on every loop (``--untuned``: model-derived
-  defaults). The tuner never saw these scenarios (it tunes noise-free on the nominal model).
+  defaults). The tuner never saw these scenarios nor these conditions (it tunes under noise,
+  x0.75 / x1.25 mismatch and 0.22 m/s currents, every family within one actuator budget:
+  :mod:`auv_bringup_scripts.sim.tuning`).
 * ``speed``, ``heading`` -- a step each (1.0 -> 1.5 m/s; 0 -> 45 deg) with the same disturbances.
   ``fin_tv_rad``/``fin_rate_rms`` are those of the loop's own actuator (propeller: rad/s).
 * ``closed_loop_rtf`` -- simulated s per wall s of one vehicle, full model, three ADRC loops,
   control period 0.01 s, on the compiled closed loop (``fastsim.simulate``, the loop ``auv sim``
   runs for noise-free scenarios); ``closed_loop_rtf_readable`` the same scenario through the
   readable classes step by step (``sim.run(backend='python')``).
-* ``monte_carlo`` -- N runs per controller of a noise-free 0 -> 10 m step (100 s; 60 s with
-  ``--quick``), each with random +-30 % factors on every hydrodynamic coefficient
-  (``perturbed(seed, 0.3)``) and a random constant current (speed U(0, 0.3) m/s, random
-  direction in the horizontal plane); run on the compiled closed loop (sequentially, one core;
-  sensor noise is not modelled there).
+* ``rtf_noise`` -- the same closed loop on the disturbed 10 m step with the sensor noise on
+  (``sim.run``, compiled backend; median of 5 runs).
+* ``monte_carlo`` -- N runs (default 500) per controller of the disturbed 0 -> 10 m step (100 s;
+  60 s with ``--quick``), run ``k`` with every hydrodynamic coefficient drawn with a +-30 %
+  spread (``mismatch: {spread: 0.3, seed: k}``), a random constant current (U(0, 0.3) m/s from
+  a uniform direction) and the sensor noise with seed ``k``; the same N scenarios for every
+  controller, on the compiled closed loop.
 
-Targets (:mod:`targets` rows, ids ``control_quality.*``) are mostly ratios within one run; they
-are evaluated as measured, nothing here is adjusted to make a target pass, and the exit code is 1
-when any fails. The gains are the tuned ones: when the tuned-gains file cannot be loaded (missing,
-unreadable, a family or loop absent) the run stops with the target ``control_quality.tuned_gains``
-failed and the reason, instead of running with other gains. The improved TD against Han's classical
-fhan (h0 = 5 dt) is printed as a comparison, not a target.
+Targets (:mod:`targets` rows, ids ``control_quality.*``): the scoreboard of issue 13, for the
+paper's family ``adrc_improved`` (ids unprefixed) and for ``adrc_rate``
+(``control_quality.adrc_rate.*``), each against the PID baseline in the same run, both families
+tuned by the same noise-aware procedure within the same actuator budget: depth and heading IAE
+ratio on the disturbed steps (<= 0.8), fin travel ratio on those two runs (<= 1.05), p95 depth
+IAE ratio over the Monte Carlo (<= 0.8), stable fraction (== 1), overshoot on the disturbed step
+(<= 2 %); and ``rtf_noise`` >= 3000. They are evaluated as measured, nothing here is adjusted to
+make a target pass, and the exit code is 1 when any fails. The TD section is information: the
+TD targets are ``benchmarks/td_tradeoff.py``'s (at equal lag, not at one equal design). The
+gains are the tuned ones: when the tuned-gains file cannot be loaded (missing, unreadable, a
+family or loop absent) the run stops with the target ``control_quality.tuned_gains`` failed and
+the reason, instead of running with other gains.
 """
 from __future__ import annotations
 
@@ -63,7 +73,10 @@ sys.path.insert(0, HERE)
 import targets as T  # noqa: E402
 from auv_msgs_py.loops import LOOP_JOINT  # noqa: E402
 RESULTS = os.path.join(HERE, 'results')
-CONTROLLERS = ('adrc_improved', 'adrc_fhan', 'ladrc', 'pid')
+CONTROLLERS = ('adrc_improved', 'adrc_fhan', 'ladrc', 'adrc_rate', 'pid')
+#: The ADRC families the scoreboard's targets are evaluated for: the paper's (improved TD) and
+#: the rate-aided one; each against the PID baseline.
+SCORED = ('adrc_improved', 'adrc_rate')
 CELL_KEYS = ('iae', 'itae', 'overshoot_pct', 'settling_s', 'fin_tv_rad', 'fin_rate_rms',
              'saturated_pct', 'stable')
 
@@ -203,13 +216,8 @@ def family_overrides(family, tuned=None):
     """loop -> flat parameters of ``family``: its gains from ``tuned`` (the result of
     :func:`load_tuned_gains`), or the model-derived defaults when ``tuned`` is None."""
     from auv_bringup_scripts.sim import tuning
-    out = {}
-    for kind in LOOPS:
-        ov = dict(tuning.FAMILIES[family])
-        if tuned is not None:
-            ov.update(tuned[family][kind])
-        out[kind] = ov
-    return out
+    return {kind: {**tuning.derived_values(family, kind), **(tuned or {}).get(family, {}).get(
+        kind, {})} for kind in LOOPS}
 
 
 _SERIES = {'depth': 'depth', 'speed': 'speed', 'heading': 'heading'}
@@ -261,42 +269,65 @@ def bench_rtf(quick=False, tuned=None):
             'sim_s': d['duration'], 'plant_dt': 0.005, 'control_period': 0.01}
 
 
-def bench_monte_carlo(n, quick=False, tuned=None):
-    from auv_bringup_scripts.sim import fast as fastsim
-    from auv_bringup_scripts import sim
-    from auv_adrc_controller import metrics as M
-    from auv_model.params import Remus100Params
-    d = {'name': 'mc_step_10m', 'duration': 60.0 if quick else 100.0,
-         'initial': {'depth': 0.0, 'speed': 1.5},
-         'setpoints': [{'t': 0.0, 'depth': 10.0, 'speed': 1.5, 'heading_deg': 0.0}]}
-    scn = sim.scenario_from_dict(d)
+def monte_carlo_scenarios(n, quick=False):
+    """The Monte Carlo's ``n`` disturbed 10 m steps: run ``k`` draws every hydrodynamic
+    coefficient with a +-30 % spread (``mismatch: {spread: 0.3, seed: k}``), a constant current
+    of U(0, 0.3) m/s from a uniform direction, and the disturbed scenarios' sensor noise with
+    noise seed ``k``; one random stream (seed 2024) draws the currents."""
     rng = np.random.default_rng(2024)
-    nominal = Remus100Params()
-    params, currents = [], []
-    for _ in range(n):
-        params.append(nominal.perturbed(int(rng.integers(2 ** 31)), spread=0.3))
+    out = []
+    for k in range(n):
         ang, spd = rng.uniform(0, 2 * math.pi), rng.uniform(0.0, 0.3)
-        currents.append(np.array([spd * math.cos(ang), spd * math.sin(ang), 0.0]))
-    out = {'runs': n, 'scenario': d['name'], 'duration_s': d['duration'],
-           'backend': 'auv_adrc_controller.fast (compiled, sequential, noise-free)'}
+        out.append({'name': f'mc_step_10m_{k}', 'duration': 60.0 if quick else 100.0,
+                    'initial': {'depth': 0.0, 'speed': 1.5}, 'noise': _DIST['noise'],
+                    'seed': k + 1, 'mismatch': {'spread': 0.3, 'seed': k + 1},
+                    'current': {'north': spd * math.cos(ang), 'east': spd * math.sin(ang)},
+                    'setpoints': [{'t': 0.0, 'depth': 10.0, 'speed': 1.5,
+                                   'heading_deg': 0.0}]})
+    return out
+
+
+def bench_monte_carlo(n, quick=False, tuned=None):
+    """Every controller on the same :func:`monte_carlo_scenarios` (compiled closed loop, with
+    noise): stable fraction, p95 of depth IAE and overshoot, fin travel median."""
+    from auv_bringup_scripts import sim
+    scns = [sim.scenario_from_dict(d) for d in monte_carlo_scenarios(n, quick)]
+    out = {'runs': n, 'scenario': 'mc_step_10m', 'duration_s': scns[0].duration,
+           'backend': 'compiled closed loop (sim.run), sensor noise on'}
     t_all = time.perf_counter()
     for fam in CONTROLLERS:
         t0 = time.perf_counter()
-        results = fastsim.simulate_many(scn, params, currents, family_overrides(fam, tuned))
-        stab, os_, iae = [], [], []
-        for r in results:
-            stab.append(r.stable)
-            tm = M.tracking_metrics(r.t, r.position[:, 2], r.setpoint['depth'])
-            os_.append(tm['overshoot_pct'] if r.stable else np.nan)
-            iae.append(tm['iae'] if r.stable else np.nan)
+        ov = family_overrides(fam, tuned)
+        stab, os_, iae, tv = [], [], [], []
+        for scn in scns:
+            c = cell(sim.run(scn, overrides=ov, backend='compiled'), 'depth')
+            stab.append(c['stable'])
+            os_.append(c['overshoot_pct'] if c['stable'] else np.nan)
+            iae.append(c['iae'] if c['stable'] else np.nan)
+            tv.append(c['fin_tv_rad'] if c['stable'] else np.nan)
         out[fam] = {'stable_frac': float(np.mean(stab)),
-                    'overshoot_pct_p95': float(np.nanpercentile(os_, 95)) if np.isfinite(
-                        os_).any() else float('nan'),
-                    'iae_p95': float(np.nanpercentile(iae, 95)) if np.isfinite(iae).any()
+                    'overshoot_pct_p95': _p95(os_), 'iae_p95': _p95(iae),
+                    'fin_tv_median': float(np.nanmedian(tv)) if np.isfinite(tv).any()
                     else float('nan'),
                     'wall_s': time.perf_counter() - t0}
     out['wall_s'] = time.perf_counter() - t_all
     return out
+
+
+def _p95(values):
+    v = np.asarray(values, dtype=float)
+    return float(np.nanpercentile(v, 95)) if np.isfinite(v).any() else float('nan')
+
+
+def bench_rtf_noise(quick=False, tuned=None):
+    """Closed-loop real-time factor with the sensor noise on: the disturbed 10 m step on the
+    compiled loop (``sim.run``), median of 5 runs after one that compiles."""
+    from auv_bringup_scripts import sim
+    scn = sim.scenario_from_dict(depth_scenarios(quick)['step_10m'])
+    ov = family_overrides('adrc_improved', tuned)
+    sim.run(scn, overrides=ov, backend='compiled')
+    return float(np.median([sim.run(scn, overrides=ov, backend='compiled').rtf
+                            for _ in range(5)]))
 
 
 # ---- targets ----------------------------------------------------------------------------------
@@ -305,46 +336,43 @@ def _ratio(a, b):
         float('nan')
 
 
+def _fin_travel(R, fam):
+    """Fin travel [rad] of ``fam`` on the disturbed depth step (stern plane) and heading step
+    (rudder): the scoreboard's actuator activity."""
+    return R['depth']['step_10m'][fam]['fin_tv_rad'] + R['heading']['step'][fam]['fin_tv_rad']
+
+
 def targets(R):
-    """The claims of this benchmark as :mod:`targets` rows (ids ``control_quality.*``)."""
+    """The scoreboard of issue 13 as :mod:`targets` rows (ids ``control_quality.*``; the paper's
+    family ``adrc_improved`` unprefixed, ``adrc_rate`` as ``control_quality.adrc_rate.*``)."""
     rows = []
 
-    def add(key, text, measured, limit, op='<=', baseline=None):
-        rows.append(T.target(f'control_quality.{key}', text, measured, op, limit,
-                             baseline=baseline))
+    def add(fam, key, text, measured, limit, op='<=', baseline=None):
+        tid = 'control_quality.' + ('' if fam == 'adrc_improved' else f'{fam}.') + key
+        rows.append(T.target(tid, f'{fam}: {text}', measured, op, limit, baseline=baseline))
 
-    td = R.get('td')
-    if td:
-        for sig in ('step', 'sine'):
-            i, f = td[sig]['improved'], td[sig]['fhan']
-            add(f'td_{sig}.deriv_rms_error_ratio', f'td[{sig}] derivative RMS error improved/fhan',
-                _ratio(i['deriv_rms_error'], f['deriv_rms_error']), 0.5)
-            add(f'td_{sig}.steady_tv_ratio', f'td[{sig}] steady TV of x2 improved/fhan',
-                _ratio(i['steady_tv'], f['steady_tv']), 0.5)
-            add(f'td_{sig}.tracking_lag_ratio', f'td[{sig}] tracking lag improved/fhan',
-                _ratio(i['tracking_lag_s'], f['tracking_lag_s']), 1.2)
-    dp = R.get('depth')
-    if dp:
-        for sname, cells in dp.items():
-            add(f'depth_{sname}.iae_ratio', f'depth[{sname}] IAE adrc_improved/pid',
-                _ratio(cells['adrc_improved']['iae'], cells['pid']['iae']), 0.7)
-            add(f'depth_{sname}.fin_tv_ratio',
-                f'depth[{sname}] fin travel adrc_improved/adrc_fhan',
-                _ratio(cells['adrc_improved']['fin_tv_rad'], cells['adrc_fhan']['fin_tv_rad']),
-                0.5)
-        if 'step_10m' in dp:
-            add('depth_step_10m.overshoot_pct', 'depth[step_10m] overshoot adrc_improved [%]',
-                dp['step_10m']['adrc_improved']['overshoot_pct'], 2.0)
-    mc = R.get('monte_carlo')
-    if mc:
-        add('monte_carlo.stable_frac', 'Monte Carlo stable fraction adrc_improved',
-            mc['adrc_improved']['stable_frac'], 1.0, '==')
-        add('monte_carlo.overshoot_pct_p95', 'Monte Carlo overshoot p95 adrc_improved [%]',
-            mc['adrc_improved']['overshoot_pct_p95'], 5.0)
-    rtf = R.get('closed_loop_rtf')
-    if rtf is not None:
-        add('closed_loop_rtf', 'closed-loop real-time factor (compiled loop, 3 ADRC loops)',
-            rtf, 3000.0, '>=', baseline=R.get('closed_loop_rtf_readable'))
+    dp, hd, mc = R.get('depth'), R.get('heading'), R.get('monte_carlo')
+    for fam in SCORED:
+        if dp and 'step_10m' in dp:
+            step = dp['step_10m']
+            add(fam, 'depth_iae_ratio', 'depth IAE ADRC/PID, disturbed 10 m step',
+                _ratio(step[fam]['iae'], step['pid']['iae']), 0.8)
+            add(fam, 'step_overshoot', 'overshoot on the disturbed 10 m step [%]',
+                step[fam]['overshoot_pct'], 2.0)
+        if hd:
+            add(fam, 'heading_iae_ratio', 'heading IAE ADRC/PID, disturbed 45 deg step',
+                _ratio(hd['step'][fam]['iae'], hd['step']['pid']['iae']), 0.8)
+        if dp and hd and 'step_10m' in dp:
+            add(fam, 'fin_budget_ratio', 'fin travel ADRC/PID on the same two runs',
+                _ratio(_fin_travel(R, fam), _fin_travel(R, 'pid')), 1.05)
+        if mc:
+            add(fam, 'mc_iae_p95_ratio', f'p95 depth IAE ADRC/PID over the {mc["runs"]}-run '
+                'Monte Carlo', _ratio(mc[fam]['iae_p95'], mc['pid']['iae_p95']), 0.8)
+            add(fam, 'mc_stable_frac', 'stable fraction of the Monte Carlo',
+                mc[fam]['stable_frac'], 1.0, '==')
+    if R.get('rtf_noise') is not None:
+        add('adrc_improved', 'rtf_noise', 'closed-loop real-time factor with noise on '
+            '(compiled loop, 3 ADRC loops)', R['rtf_noise'], 3000.0, '>=')
     return rows
 
 
@@ -433,7 +461,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--quick', action='store_true', help='short smoke run')
     ap.add_argument('--out', help='write the results as JSON')
-    ap.add_argument('--runs', type=int, help='Monte Carlo runs per controller (default 200, '
+    ap.add_argument('--runs', type=int, help='Monte Carlo runs per controller (default 500, '
                     'quick 20)')
     ap.add_argument('--untuned', action='store_true', help='model-derived defaults instead of '
                     'the tuned gains file')
@@ -444,7 +472,7 @@ def main(argv=None):
     ap.add_argument('--sections', nargs='+', default=('td', 'depth', 'speed_heading', 'rtf',
                                                      'monte_carlo'))
     args = ap.parse_args(argv)
-    n_mc = args.runs if args.runs else (20 if args.quick else 200)
+    n_mc = args.runs if args.runs else (20 if args.quick else 500)
     R = {'quick': args.quick, 'tuned_gains': not args.untuned}
     t_start = time.perf_counter()
     os.makedirs(RESULTS, exist_ok=True)
@@ -483,6 +511,9 @@ def main(argv=None):
         print_cells('speed (act_tv in rad/s of shaft speed)', R['speed'])
         print_cells('heading', R['heading'])
     if 'rtf' in args.sections:
+        R['rtf_noise'] = bench_rtf_noise(args.quick, tuned)
+        print(f'\n== rtf_noise == disturbed step, sensor noise on, compiled: '
+              f'{R["rtf_noise"]:.0f}x')
         rt = bench_rtf(args.quick, tuned)
         R['closed_loop_rtf'] = rt['closed_loop_rtf']
         R['closed_loop_rtf_fast'] = rt['closed_loop_rtf_fast']

@@ -479,11 +479,13 @@ def tuned_conditions(path=None):
 
 
 #: Controller families of the tuning (``auv_bringup_scripts.sim.tuning``): the variants that select
-#: each one.
+#: each one. ``adrc_rate``: the improved TD with the rate-aided ESO, which uses the gyro rate in
+#: the pitch and heading loops (the speed loop, first order, keeps the linear ESO).
 FAMILIES = {
     'adrc_improved': {'controller': 'adrc', 'td': 'improved', 'eso': 'linear', 'law': 'linear'},
     'adrc_fhan': {'controller': 'adrc', 'td': 'fhan', 'eso': 'linear', 'law': 'linear'},
     'ladrc': {'controller': 'adrc', 'td': 'linear', 'eso': 'linear', 'law': 'linear'},
+    'adrc_rate': {'controller': 'adrc', 'td': 'improved', 'eso': 'rate_aided', 'law': 'linear'},
     'pid': {'controller': 'pid'},
 }
 

@@ -84,15 +84,15 @@ def test_backends_agree_across_the_heading_wrap(variant):
 
 @pytest.mark.parametrize('variant', ['adrc_improved', 'adrc_rate', 'pid'])
 def test_backends_agree_through_the_surface_rule(variant):
-    """A noisy climb from 3 m to the surface (setpoint 0): both cascades switch to level pitch
+    """A noisy climb from 2 m to the surface (setpoint 0): both cascades switch to level pitch
     at the same sample (``surface_depth``), then a dive leaves the surface again."""
     scn = sim.scenario_from_dict({
-        'duration': 25.0, 'initial': {'depth': 3.0, 'speed': 1.5},
+        'duration': 40.0, 'initial': {'depth': 2.0, 'speed': 1.5},
         'noise': NOISE, 'current': {'north': 0.1, **GM}, 'seed': 3,
         'setpoints': [{'t': 0.0, 'depth': 0.0, 'speed': 1.5, 'heading_deg': 0.0},
-                      {'t': 18.0, 'depth': 2.0}]})
+                      {'t': 30.0, 'depth': 2.0}]})
     a, _ = assert_agree(scn, {k: dict(VARIANTS[variant]) for k in sim.LOOPS})
-    assert a.position[:, 2].min() < 0.5      # the rule was in play
+    assert a.position[:, 2].min() < 0.3      # the rule was in play
 
 
 def test_noise_and_current_reach_the_compiled_loop():
