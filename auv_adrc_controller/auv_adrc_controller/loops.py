@@ -93,13 +93,15 @@ the surface): pitch +21 deg with the stern plane saturated nose-down and the sur
 1.45 to 0.29 m/s; which is consistent with heave pinned at the surface, so that pitch becomes angle
 of attack and the hull's Munk moment is not relieved by the vehicle rising. With the plant's sensor
 noise on (``disturbed_step_10m``'s levels) the everyday start from rest at the surface (speed 1.5
-m/s, held there 60 s, then a 5 m dive; ``test_everyday_start.py``) passed for 14 / 12 / 12 of 20
-noise seeds without the rule for ``adrc_improved`` / ``adrc_fhan`` / ``ladrc`` with the tuned
-gains, and 20 of 20 with it. PID's inner pitch loop cannot hold the vehicle level there with or
+m/s, held there 60 s, then a 5 m dive; ``test_everyday_start.py``) passed for 13 / 11 / 11 / 16 of
+20 noise seeds without the rule for ``adrc_improved`` / ``adrc_fhan`` / ``ladrc`` / ``adrc_rate``
+with the committed (noise-aware) gains, and 20 of 20 with it (14 / 12 / 12 without it with the
+earlier, noise-free gains). PID's inner pitch loop cannot hold the vehicle level there with or
 without the rule (0 of 20; the test's strict xfail): a fixed PID designed at 1.5 m/s, while ADRC's
 observer takes the surface's extra pitch moment as disturbance. The rule needs pitch-observer
-bandwidth: at half the tuned ``omega_o_pitch`` the linear ESO fails every seed with it (9 of 20
-without), the rate-aided ESO passes all 20.
+bandwidth: at half the earlier gains' ``omega_o_pitch`` the linear ESO failed every seed with it (9
+of 20 without), the rate-aided ESO passed all 20; the tuning therefore checks every ADRC depth
+candidate on this start (``auv_bringup_scripts.sim.tuning``).
 
 **Trim note (plant finding).** With Prestero's own buoyancy and heave-drag pair (B = 308 N, i.e.
 9 N positively buoyant, ``Z_ww = -131``) steady level flight needs -10.9 deg of stern plane at
