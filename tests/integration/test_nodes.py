@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
 
-from auv_adrc_controller.runtime import loop_parameters
+from auv_adrc_controller.runtime import format_value, loop_parameters, tuned_overrides
 from auv_msgs_py import convert, topics
 
 pytestmark = pytest.mark.ros
@@ -63,7 +63,10 @@ def test_runtime_parameter_change_validated_and_applied(procs, probe):
 # A controller publishes its status once a second from the start, odom or not, and its parameter
 # services answer from the start: these tests start controllers only.
 
-TUNED_DEPTH_OMEGA_C = '0.233482 (tuned)'  # config/tuned_gains.yaml, adrc_improved, depth
+#: The committed tuned values (config/tuned_gains.yaml) as /diagnostics writes them.
+TUNED_OMEGA_C = format_value(tuned_overrides('adrc_improved', 'depth')['omega_c'])
+TUNED_DEPTH_OMEGA_C = f'{TUNED_OMEGA_C} (tuned)'
+TUNED_PID_KPZ = format_value(tuned_overrides('pid', 'depth')['pid.kpz'])
 SET_OK = 'Set parameter successful'
 
 
@@ -103,11 +106,11 @@ def test_design_parameters_report_the_value_in_effect_and_its_source(procs, prob
     wait_in_effect(probe, '/p/depth_controller', {
         'pid.kd_theta': '0 (set)',        # 0 is a gain, not "derived"
         'td_r': '1 (set)',                # an integer on the command line is a number
-        'pid.kpz': '0.186916 (tuned)',    # the pid family's tuned default
+        'pid.kpz': f'{TUNED_PID_KPZ} (tuned)',    # the pid family's tuned default
         'omega_c': '0.254026 (derived)'})  # not tuned for pid: derived at u0
     assert probe.get_parameters('/a/depth_controller', ['omega_c', 'omega_o']) == ['auto', 'auto']
     assert probe.get_parameters('/p/depth_controller', ['pid.kd_theta']) == [0.0]
-    assert 'tuned: omega_c=0.233482' in procs.log('auto')  # the start-up line says the same
+    assert f'tuned: omega_c={TUNED_OMEGA_C}' in procs.log('auto')  # the start-up line says so
 
 
 def test_design_parameter_set_to_auto_after_a_number_goes_back(procs, probe):

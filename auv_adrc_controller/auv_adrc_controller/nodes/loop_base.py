@@ -38,13 +38,13 @@ old value stays; an accepted change swaps the loop in bumplessly (reset to the m
 with rclpy's dynamic typing, so ``auv param get`` reads ``auto`` or the number set). What the loop
 actually uses is reported on ``/diagnostics``, one value per parameter::
 
-    in_effect.<name>: <value> (<source>)        e.g.  in_effect.omega_c: 0.233482 (tuned)
+    in_effect.<name>: <value> (<source>)        e.g.  in_effect.omega_c: 0.152215 (tuned)
 
 ``<value>`` with 6 significant digits (``none``: no limit), ``<source>`` one of ``set`` (an
 explicit number), ``tuned`` (``auto``: the family's committed tuned default) or ``derived``
 (``auto``: derived from the decoupled model at u0). The start-up line (``<loop> loop up``) and
 every ``loop reconfigured`` line print the same values grouped by source
-(``set: ...; tuned: omega_c=0.233482, ...; derived: ...``, :func:`describe`).
+(``set: ...; tuned: omega_c=0.152215, ...; derived: ...``, :func:`describe`).
 """
 
 import math
