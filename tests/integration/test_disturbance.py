@@ -165,9 +165,10 @@ def test_a_mission_step_switches_a_cross_current_on_and_adrc_answers(procs, ros_
         (len(z_before), len(z_step), len(z_late))
     level, calm = np.mean(z_before), np.std(z_before)
     # the step of the water's velocity relative to the hull is a yaw-moment step the ESO picks
-    # up at once (measured: 0.7 rad/s^2 against a 0.002 spread before) ...
+    # up at once (measured with the noise-aware gains, omega_o 3.9 rad/s: 0.22 rad/s^2 against a
+    # 0.009 spread before, 24x; with the earlier omega_o of 20.8: 0.7 against 0.002) ...
     peak = np.max(np.abs(z_step - level))
-    assert peak > 0.1 and peak > 30 * calm, (level, calm, peak)
+    assert peak > 0.1 and peak > 10 * calm, (level, calm, peak)
     # ... and, as the vehicle comes to move with the water, the uniform current leaves no
     # lasting moment: the estimate returns to its level (a drift, not a torque, remains)
     assert abs(np.mean(z_late) - level) < 0.2 * peak, (level, np.mean(z_late), peak)
