@@ -71,6 +71,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
 import targets as T  # noqa: E402
+from auv_bringup_scripts.sim.tuning import SENSOR_NOISE  # noqa: E402 (the disturbed levels)
 from auv_msgs_py.loops import LOOP_JOINT  # noqa: E402
 RESULTS = os.path.join(HERE, 'results')
 CONTROLLERS = ('adrc_improved', 'adrc_fhan', 'ladrc', 'adrc_rate', 'pid')
@@ -145,8 +146,7 @@ def bench_td(quick=False):
 
 # ---- closed-loop scenarios --------------------------------------------------------------------
 _DIST = {'current': {'north': 0.3 * math.cos(math.pi / 4), 'east': 0.3 * math.sin(math.pi / 4)},
-         'noise': {'depth': 0.02, 'attitude': 0.002, 'rate': 0.002, 'velocity': 0.01},
-         'mismatch': 1.3, 'seed': 7}
+         'noise': dict(SENSOR_NOISE), 'mismatch': 1.3, 'seed': 7}
 
 
 def depth_scenarios(quick=False):

@@ -11,6 +11,7 @@ import pytest
 
 from auv_adrc_controller.runtime import FAMILIES
 from auv_bringup_scripts import sim
+from auv_bringup_scripts.sim import tuning
 
 
 #: Measured: the PID baseline, whose fin gains are designed at 1.5 m/s and not scheduled with
@@ -41,26 +42,18 @@ def test_every_family_gets_under_way_from_rest_and_dives(family):
     assert np.all(np.abs(u[dived] - 1.5) < 0.15)
 
 
-#: The sensor noise of the disturbed scenarios (``disturbed_step_10m.yaml``).
-NOISE = {'depth': 0.02, 'attitude': 0.002, 'rate': 0.002, 'velocity': 0.01}
 SEEDS = range(10)
 
 
 def noisy_start(variants, seed, **depth):
-    """The everyday start with sensor noise (seed ``seed``); whether it kept the vehicle level
-    (pitch within 10 deg) at the surface, got it to 1.5 m/s and dived to 5 m."""
+    """The everyday start with the sensor noise on (the tuning's start check, seed ``seed``;
+    these seeds are not the tuning's); whether it kept the vehicle level (pitch within 10 deg)
+    at the surface, got it to 1.5 m/s and dived to 5 m (:func:`tuning.starts_level`)."""
     scn = sim.scenario_from_dict({
-        'name': 'from_rest_noisy', 'duration': 150.0, 'initial': {'speed': 0.0},
-        'noise': NOISE, 'seed': seed,
-        'setpoints': [{'t': 0.0, 'speed': 1.5, 'heading_deg': 0.0}, {'t': 60.0, 'depth': 5.0}],
+        **tuning.START_SCENARIO, 'seed': seed,
         'controllers': {'speed': dict(variants), 'heading': dict(variants),
                         'depth': {**variants, **depth}}})
-    r = sim.run(scn, backend='compiled')
-    u, depth_m, pitch = r.nu[:, 0], r.position[:, 2], np.degrees(r.euler[:, 1])
-    under_way = (r.t > 40.0) & (r.t < 60.0)
-    return bool(r.stable and np.all(np.abs(u[under_way] - 1.5) < 0.15)
-                and np.max(np.abs(pitch[r.t < 60.0])) < 10.0
-                and np.all(np.abs(depth_m[r.t > 120.0] - 5.0) < 0.5))
+    return tuning.starts_level(sim.run(scn, backend='compiled'))
 
 
 @pytest.mark.parametrize('family', sorted(f for f in FAMILIES if f != 'pid'))
