@@ -42,14 +42,21 @@ The three controller nodes and the headless simulator ``auv sim`` both drive a l
   draining two backlogs after a stall may hold an older or a newer one. Once stamped applied values
   are seen (:meth:`LoopRuntime.set_applied` with ``stamp_ns``), a reset whose value has not arrived
   yet is *held*: :meth:`LoopRuntime.on_state` returns None for it and for the states after it,
-  until the value of its step (or a later one) arrives; then the loop resets at the first held
-  step whose own value is known -- the older held steps, whose values the backlog no longer holds,
-  are dropped; lacking every held step's own value, at the newest held step before the oldest
-  later value, with that value (:meth:`LoopRuntime._release`) -- and answers the held steps from
-  there in order, the first with ``nominal_dt`` (:meth:`LoopRuntime.take_answers`). At most
+  until a value stamped within the held steps arrives (:meth:`LoopRuntime._ready`): the value of
+  a held step's own, or of a step whose state was lost (states arrive in stamp order, so one older
+  than the newest held state will not come). A value stamped after every held state waits for its
+  state: after a long stall the two backlogs can be half a second apart, and a shaft spinning
+  down moves 40 rad/s in that time (seen in CI: a reset at 4.860 s from the value of 5.350 s, 74.2
+  where the plant applied 121.1). Then the loop resets at the first held step whose own value is
+  known -- the older held steps, whose values the backlog no longer holds, are dropped; lacking
+  every held step's own value, at the held step nearest in time to a value stamped after the
+  first held step, with that value (:meth:`LoopRuntime._release`) -- and answers the held steps
+  from there in order, the first with ``nominal_dt`` (:meth:`LoopRuntime.take_answers`). At most
   :attr:`LoopRuntime.MAX_HELD` states are held (three backlogs' depth: rclpy's EventsExecutor
   drains one subscription's whole backlog, and what arrives meanwhile, before the next one's);
-  then the reset takes the newest value not after its step.
+  then the reset pairs the same way, or lacking any value that new takes the newest value not
+  after its step. A gap found while a reset is held drops the held steps (they are stale) and
+  holds afresh from the state after it.
 """
 import collections
 import functools
@@ -161,7 +168,7 @@ class LoopRuntime:
         self.applied_at[int(stamp_ns)] = self.applied
         while len(self.applied_at) > self.APPLIED_HISTORY:
             self.applied_at.popitem(last=False)
-        if self.pending and stamp_ns >= self.pending[0][0]:
+        if self.pending and self._ready():
             self._release()
 
     def take_answers(self):
@@ -182,27 +189,38 @@ class LoopRuntime:
         earlier = [v for s, v in self.applied_at.items() if s <= stamp_ns]
         return earlier[-1] if earlier else self.applied
 
+    def _ready(self):
+        """
+        Whether the held reset can be released: a value is known stamped from the first to the
+        newest held state -- a held step's own, or one of a step whose state was lost (a state
+        older than the newest held one does not come: :meth:`on_state` drops it). A value
+        stamped after every held state waits for its own state instead.
+        """
+        first, newest = self.pending[0][0], self.pending[-1][0]
+        return any(first <= s <= newest for s in self.applied_at)
+
     def _release(self):
         """
         Reset at the first held step whose own applied value is known, with it, then answer the
         held steps from there in order.
 
-        Lacking every held step's own value (the actuators/state backlog kept only newer ones),
-        the reset takes the oldest value stamped after the first held step, at the newest held
-        step before it: the value nearest in time, never one from before the gap, which the plant
-        may have long left (a timed-out shaft spins down). With no value that new either, the
-        first held step with the newest earlier value.
+        Lacking every held step's own value (the actuators/state backlog kept only newer ones,
+        or the states of the stamped values were lost), the reset pairs a held step with a value
+        stamped at or after the first held step, the pair nearest in time (the earlier held step
+        on a tie): never a value from before the gap, which the plant may have long left (a
+        timed-out shaft spins down). With no value that new either (MAX_HELD reached), the first
+        held step with the newest earlier value.
         """
         held, self.pending = self.pending, []
         k = next((i for i, (s, _, _) in enumerate(held) if s in self.applied_at), None)
         if k is not None:
             value = self.applied_at[held[k][0]]
         else:
-            later = [s for s in self.applied_at if s > held[0][0]]
+            later = [s for s in self.applied_at if s >= held[0][0]]
             if later:
-                first = min(later)
-                k = max(i for i, (s, _, _) in enumerate(held) if s < first)
-                value = self.applied_at[first]
+                _, k, nearest = min((abs(s - a), i, a) for i, (s, _, _) in enumerate(held)
+                                    for a in later)
+                value = self.applied_at[nearest]
             else:
                 k, value = 0, self.applied_for(held[0][0])
         stamp_ns, state, _ = held[k]
@@ -261,6 +279,7 @@ class LoopRuntime:
             self.gaps += 1
             self.failsafe = True
             self.command = NEUTRAL
+            self.pending = []  # steps held from before the gap are stale: hold afresh
         self.last_receipt = now
         if self.failsafe:
             # Fresh state after a gap (or a restarted plant whose clock began again at 0):
@@ -273,9 +292,9 @@ class LoopRuntime:
         self.last_stamp_ns = stamp_ns
         if self.pending:
             self.pending.append((stamp_ns, state, dt))
-            if len(self.pending) > self.MAX_HELD:
-                self._release()  # the value of the reset step is not coming
-            return None
+            if self._ready() or len(self.pending) > self.MAX_HELD:
+                self._release()  # (MAX_HELD: the value of the reset step is not coming)
+            return None  # held, or answered with the held steps (take_answers)
         if self.needs_reset or self.failsafe:
             self.failsafe = False
             if (self.applied_at or self.expect_applied) and stamp_ns not in self.applied_at:

@@ -294,12 +294,38 @@ def test_a_gap_reset_without_any_held_steps_own_value_never_takes_one_from_befor
     the socket buffer, the newer ones dropped): no held step has its own applied value. The reset
     once took the newest value *before* the first held step -- the cruise value from before the
     gap (159.7 rad/s where the plant applied 153.2 at that step, and less later: the timed-out
-    shaft spins down). It takes the first value after the held steps, at the held step nearest
-    before it."""
+    shaft spins down). Once the states of those values are passed (lost), it takes the value
+    nearest in time to a held step, at that step."""
     rt, loop, held = held_after_a_gap(159.7, 5)
     rt.set_applied(120.0, 700 * MS)        # only values newer than every held state arrive
     rt.set_applied(119.0, 710 * MS)
-    assert rt.last_reset == (held[-1], 120.0) and loop.resets[-1] == 120.0
-    assert [s for s, _ in rt.take_answers()] == held[-1:]
+    assert rt.pending and not rt.take_answers()          # their states may still come
+    assert rt.on_state(715 * MS, state(), 1.1) is None   # ... they were lost: 700, 710 passed
+    assert rt.last_reset == (715 * MS, 119.0) and loop.resets[-1] == 119.0   # 5 ms apart
+    assert [s for s, _ in rt.take_answers()] == [715 * MS]
     assert loop.updates[-1][1] == pytest.approx(0.01)    # a first step: nominal_dt
     assert not rt.pending
+
+
+def test_a_held_reset_waits_for_the_state_of_a_value_stamped_after_it():
+    """Seen in CI (SIGSTOP of the speed controller, plant pacing off): the odom backlog gave one
+    state (4.860 s) whose actuators/state was gone, the next value was 5.350 s's. The reset took
+    that value (74.2 rad/s) at the 4.860 s state, where the plant applied 121.1: its first command
+    was 38 % off. It waits for the state of 5.350 s and resets there, with its own value."""
+    rt, loop, held = held_after_a_gap(159.7, 1)
+    rt.set_applied(74.2, 1100 * MS)
+    assert rt.pending and not rt.take_answers() and len(loop.resets) == 1
+    assert rt.on_state(1100 * MS, state(), 1.5) is None
+    assert rt.last_reset == (1100 * MS, 74.2) and loop.resets[-1] == 74.2
+    assert [s for s, _ in rt.take_answers()] == [1100 * MS]   # the held 610 ms step is dropped
+    assert not rt.pending
+
+
+def test_a_gap_while_a_reset_is_held_holds_afresh():
+    """A second gap while a reset waits: the steps held before it are stale and never answered;
+    the reset is matched to the state after the gap."""
+    rt, loop, held = held_after_a_gap(159.7, 3)
+    assert rt.on_state(1400 * MS, state(), 3.0) is None and rt.gaps == 2
+    assert [s for s, _, _ in rt.pending] == [1400 * MS]
+    rt.set_applied(60.0, 1400 * MS)
+    assert rt.take_answers() == [(1400 * MS, 1.0)] and rt.last_reset == (1400 * MS, 60.0)
