@@ -28,25 +28,27 @@ def test_lockstep_ros_run_equals_auv_sim(procs, ros_domain, composed):
     probe = Probe(ros_domain)
     try:
         probe.subscribe(topics.ODOM_GROUND_TRUTH, Odometry)
-        for kind, v in SETPOINTS.items():
-            probe.publish_setpoint(kind, v)
+        # The controllers start with their setpoints (the start-up parameter `setpoint`), so
+        # they hold them before the plant publishes state 0. Latched setpoints from the probe
+        # raced the composed plant, which waits for its controllers on the graph, not for the
+        # probe's discovery: once (busy-core CI) they arrived 1.1 s after state 0.
+        ctl_args = {kind: ['--ros-args', '-p', 'use_sim_time:=true',
+                           '-p', f'setpoint:={SETPOINTS[kind]!r}'] for _, kind in CONTROLLERS}
         if composed:
-            # the controllers have their (latched) setpoints before the plant, which waits
-            # for them on the graph, publishes state 0 (the log of one process is in order)
             argv = [sys.executable, '-P', '-m', 'auv_bringup_scripts.nodes.vehicle_container']
-            for c, _ in CONTROLLERS:
-                argv += ['--node', f'auv_adrc_controller/{c}', '--ros-args', '-p',
-                         'use_sim_time:=true']
+            for c, kind in CONTROLLERS:
+                argv += ['--node', f'auv_adrc_controller/{c}', *ctl_args[kind]]
             procs.start('container', argv + ['--node', 'auv_model/plant', *PLANT_ARGS])
             log = lambda _c: procs.log('container')  # noqa: E731
         else:
-            for c, _ in CONTROLLERS:
-                procs.start(c, [os.path.join(BIN, c), '--ros-args', '-p', 'use_sim_time:=true'])
+            for c, kind in CONTROLLERS:
+                procs.start(c, [os.path.join(BIN, c), *ctl_args[kind]])
             log = procs.log
         for c, kind in CONTROLLERS:
             assert probe.wait_for(lambda c=c, kind=kind: f'new {kind} setpoint' in log(c),
                                   30), log(c)
         if composed:
+            # one process, its log in order: every setpoint before state 0
             text = procs.log('container')
             first = text.find('lockstep: publishing state 0')
             assert first < 0 or all(-1 < text.find(f'new {k} setpoint') < first
