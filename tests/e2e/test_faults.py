@@ -349,6 +349,19 @@ def stall_speed_controller_at_2x(procs, ros_domain, stall, extra=()):
         n = len(joint_series(probe, topics.ACTUATORS_CMD, 'propeller'))
         assert probe.wait_for(lambda: len(joint_series(
             probe, topics.ACTUATORS_CMD, 'propeller')) > n + 300, 30), 'no commands after SIGCONT'
+        # Those can all be the backlog the frozen process drains, answered before it reaches
+        # the state that reveals the gap (seen once in CI: the log said "state gap", no status
+        # the probe heard did). So wait until it has caught up -- it answers a state at least as
+        # new as the plant's newest now -- and for a status of its own after that: every
+        # report of the stall (log line, ERROR status, state_gaps count) has then been made.
+        newest = max(convert.stamp_to_ns(m.header.stamp)
+                     for _, m in probe.received(topics.ODOM_GROUND_TRUTH)[-5:])
+        assert probe.wait_for(lambda: any(st >= newest for _, st, _ in joint_series(
+            probe, topics.ACTUATORS_CMD, 'propeller')[-20:]), 30), \
+            'the speed controller never caught up with the plant after SIGCONT'
+        k = len(diag_values(probe, '/speed_controller'))
+        assert probe.wait_for(lambda: len(diag_values(probe, '/speed_controller')) > k, 10), \
+            'no /diagnostics status from the speed controller after it caught up'
         assert procs.procs['bringup'].poll() is None
     finally:
         if pid is not None:
