@@ -338,6 +338,10 @@ def stall_speed_controller_at_2x(procs, ros_domain, stall, extra=()):
             while len(counts) < 100 and not (len(counts) > 10 and counts[-1] == counts[-11]):
                 time.sleep(0.05)
                 counts.append(n_cmds())
+            # what came before the stall is what the drained probe holds, not the count at the
+            # SIGSTOP: the resume checks tell the commands after the gap apart by it (a probe
+            # 2.5 s of sim time behind once made a start-up command the "first after the gap")
+            before = [v for _, _, v in joint_series(probe, topics.ACTUATORS_CMD, 'propeller')]
             last = max(st for _, st, _ in joint_series(probe, topics.ACTUATORS_CMD, 'propeller'))
             assert probe.wait_for(lambda: any(
                 convert.stamp_to_ns(m.header.stamp) > last + 2 * STATE_TIMEOUT * 1e9
@@ -439,7 +443,9 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
     own = [ln for ln in log.splitlines() if 'speed_controller' in ln and (
         'gap' in ln or 'FAILSAFE' in ln or 'in control' in ln or 'fresh odom' in ln)]
     assert abs(first - applied[stamp]) < 0.05 * applied[stamp], '\n'.join(
-        [f'first command {first:.1f} vs applied {applied[stamp]:.1f}'] + own[-8:] + trail)
+        [f'first command {first:.1f} vs applied {applied[stamp]:.1f} at the state stamped '
+         f'{stamp * 1e-9:.3f} s (last command before the stall: {last_before * 1e-9:.3f} s)']
+        + own[-8:] + trail)
     assert low > 0.5 * applied[stamp], '\n'.join(
         [f'lowest command {low:.1f} < half the applied {applied[stamp]:.1f}'] + own[-8:] + trail)
 
