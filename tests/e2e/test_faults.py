@@ -429,9 +429,15 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
     stamp, first = cmds[i]
     applied = {s: v for _, s, v in joint_series(probe, topics.ACTUATORS_STATE, 'propeller')}
     after = cmds[i:i + 100]
-    low = min(v for _, v in after)
+    # the drained backlog can hold more than one gap (the frozen queue kept only some states):
+    # each resets the loop, from the shaft speed the plant applied at that step, which falls
+    # while the plant's command has timed out. So each command is judged against what the plant
+    # applied at the state it answers, not against the first resume's value (seen in CI: three
+    # resets at 57.4, 49.9 and 25.3 rad/s, each exact)
+    ratios = [(v / applied[s], s, v) for s, v in after if applied.get(s, 0.0) > 1.0]
+    low = min(ratios) if ratios else (float('nan'), stamp, float('nan'))
     print(f'{found.group(0)}: cruise {cruise:.1f}, applied at resume {applied[stamp]:.1f}, '
-          f'first command {first:.1f}, lowest in the next 100 {low:.1f} rad/s')
+          f'first command {first:.1f}, lowest command / applied in the next 100 {low[0]:.2f}')
     # On a failure say what happened, not only that it did: each command of the second after the
     # resume with its stamp, the value the plant applied at that step and the surge speed, and
     # the speed controller's own lines about the gap (two failures seen, one of each check).
@@ -446,8 +452,20 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
         [f'first command {first:.1f} vs applied {applied[stamp]:.1f} at the state stamped '
          f'{stamp * 1e-9:.3f} s (last command before the stall: {last_before * 1e-9:.3f} s)']
         + own[-8:] + trail)
-    assert low > 0.5 * applied[stamp], '\n'.join(
-        [f'lowest command {low:.1f} < half the applied {applied[stamp]:.1f}'] + own[-8:] + trail)
+    assert len(ratios) > 20 and low[0] > 0.5, '\n'.join(
+        [f'{len(ratios)} commands judged; lowest {low[2]:.1f} at {low[1] * 1e-9:.3f} s < half '
+         f'the applied {applied.get(low[1], nan):.1f}'] + own[-8:] + trail)
+    # every reset after the stall took the value the plant applied at its own state
+    resets = [(float(a), float(b)) for a, b in re.findall(
+        r'speed_controller\]: in control from the state stamped (\d+\.\d+) s, from the applied '
+        r'propeller (-?\d+\.?\d*(?:e[-+]?\d+)?)', log)]
+    resets = [(t, v) for t, v in resets if t * 1e9 > last_before]
+    assert resets, own[-8:]
+    for t, v in resets:
+        near = [s for s in applied if abs(s - t * 1e9) < 1e6]
+        if near:
+            assert abs(v - applied[near[0]]) <= 0.05 * abs(applied[near[0]]) + 0.01, \
+                (t, v, applied[near[0]], own[-8:])
 
 
 @pytest.mark.parametrize('stall_s, skipped_s', [(0.5, 0.0), (1.5, 0.5)])
