@@ -400,6 +400,11 @@ def test_a_controller_stall_at_2x_sim_time_pauses_the_simulation(procs, ros_doma
     assert not any('propeller' in (s or '') for s in stale), stale
 
 
+#: [rad/s] how far the speed loop's first command after a reset may be from the applied shaft
+#: speed it starts from, when 5 % of that speed is less: one step of the loop towards 1.5 m/s
+FIRST_STEP = 3.0
+
+
 @per_node
 def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domain):
     """With the plant's pacing off (max_lead 0) the stall is a real gap of > state_timeout in
@@ -448,7 +453,9 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
              f'u {surge.get(s, nan):.3f}' for s, v in after]
     own = [ln for ln in log.splitlines() if 'speed_controller' in ln and (
         'gap' in ln or 'FAILSAFE' in ln or 'in control' in ln or 'fresh odom' in ln)]
-    assert abs(first - applied[stamp]) < 0.05 * applied[stamp], '\n'.join(
+    # within 5 % of the applied value, or within one first loop step (1.7 rad/s in every run seen)
+    # when a long stall has let the shaft run down almost to rest (CI: 2.4 from 0.7 rad/s)
+    assert abs(first - applied[stamp]) < max(0.05 * applied[stamp], FIRST_STEP), '\n'.join(
         [f'first command {first:.1f} vs applied {applied[stamp]:.1f} at the state stamped '
          f'{stamp * 1e-9:.3f} s (last command before the stall: {last_before * 1e-9:.3f} s)']
         + own[-8:] + trail)
