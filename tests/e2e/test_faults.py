@@ -341,8 +341,9 @@ def stall_speed_controller_at_2x(procs, ros_domain, stall, extra=()):
             # what came before the stall is what the drained probe holds, not the count at the
             # SIGSTOP: the resume checks tell the commands after the gap apart by it (a probe
             # 2.5 s of sim time behind once made a start-up command the "first after the gap")
-            before = [v for _, _, v in joint_series(probe, topics.ACTUATORS_CMD, 'propeller')]
-            last = max(st for _, st, _ in joint_series(probe, topics.ACTUATORS_CMD, 'propeller'))
+            drained = joint_series(probe, topics.ACTUATORS_CMD, 'propeller')
+            before = [v for _, _, v in drained]
+            last = max(st for _, st, _ in drained)
             assert probe.wait_for(lambda: any(
                 convert.stamp_to_ns(m.header.stamp) > last + 2 * STATE_TIMEOUT * 1e9
                 for _, m in probe.received(topics.ODOM_GROUND_TRUTH)[-5:]), 30)
@@ -467,12 +468,14 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
         r'speed_controller\]: in control from the state stamped (\d+\.\d+) s, from the applied '
         r'propeller (-?\d+\.?\d*(?:e[-+]?\d+)?)', log)]
     resets = [(t, v) for t, v in resets if t * 1e9 > last_before]
-    assert resets, own[-8:]
+    checked = 0
     for t, v in resets:
         near = [s for s in applied if abs(s - t * 1e9) < 1e6]
-        if near:
+        if near:  # (a state whose actuators/state the probe missed cannot be judged)
+            checked += 1
             assert abs(v - applied[near[0]]) <= 0.05 * abs(applied[near[0]]) + 0.01, \
                 (t, v, applied[near[0]], own[-8:])
+    assert checked, ('no reset after the stall could be judged', resets, own[-8:])
 
 
 @pytest.mark.parametrize('stall_s, skipped_s', [(0.5, 0.0), (1.5, 0.5)])
