@@ -59,25 +59,13 @@ def ground_truth_depths(probe, since=None):
             if since is None or t >= since]
 
 
-#: Fast DDS' shared-memory transport keeps interprocess locks in /dev/shm; a participant frozen
-#: with SIGSTOP while it holds one stalls every Fast DDS process on the machine that needs it
-#: (seen here: another test's controllers entered failsafe exactly 2 s late). The SIGSTOP test
-#: therefore runs its processes and its probe on UDP (still localhost-only).
-UDP_ONLY = {'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
-
-
-def start_probe(ros_domain, setpoints, deep=False, udp_only=False):
-    saved = {k: os.environ.get(k) for k in UDP_ONLY}
-    if udp_only:  # read by Fast DDS when the participant is created
-        os.environ.update(UDP_ONLY)
-    try:
-        probe = Probe(ros_domain)
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+#: Every process here, the probe too, runs Fast DDS with its shared-memory transport: under
+#: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST rmw_fastrtps (Jazzy) sets the transports itself
+#: (shared memory + UDPv4) and FASTDDS_BUILTIN_TRANSPORTS is not read. These tests set it to
+#: UDPv4 until 2026-12-17 to keep a frozen process's /dev/shm state away from the others; a
+#: process started so still mapped /dev/shm/fastrtps_port* (/proc/<pid>/maps), so they never did.
+def start_probe(ros_domain, setpoints, deep=False):
+    probe = Probe(ros_domain)
     probe.subscribe(topics.DIAGNOSTICS, DiagnosticArray)
     probe.subscribe(topics.ODOM_GROUND_TRUTH, Odometry)
     # deep queues when the probe must not drop a sample it compares (a loaded machine lets its
@@ -201,12 +189,12 @@ def test_kill_9_recorder_then_plant_during_a_dive(procs, ros_domain, tmp_path):
 
 
 def start_trimmed_vehicle(procs, probe, setpoint, extra=(), processes=4):
-    """``auv bringup`` (and ``extra``) on UDP of a vehicle started at ``setpoint`` m and 1.5 m/s,
+    """``auv bringup`` (and ``extra``) of a vehicle started at ``setpoint`` m and 1.5 m/s,
     at 50 Hz (half what the in-test probe must keep up with: it compares every command); returns
     once the depth loop has trimmed the buoyant vehicle there (5 s of its commands)."""
     procs.start('bringup', [AUV, 'bringup', *extra, '--set', 'plant.initial_speed:=1.5',
                             '--set', f'plant.initial_depth:={setpoint}',
-                            '--set', 'plant.publish_rate:=50.0'], env=procs.env(**UDP_ONLY))
+                            '--set', 'plant.publish_rate:=50.0'])
     wait_for(procs, 'bringup', rf'all {processes} processes ready', timeout=90)
     assert probe.wait_for(lambda: len(joint_series(probe, topics.ACTUATORS_CMD,
                                                    'stern_plane')) > 250, 60)
@@ -215,8 +203,7 @@ def start_trimmed_vehicle(procs, probe, setpoint, extra=(), processes=4):
 @per_node
 def test_sigstop_depth_controller_for_2_s(procs, ros_domain):
     setpoint = 3.0
-    probe = start_probe(ros_domain, {'speed': 1.5, 'depth': setpoint, 'heading': 0.0}, deep=True,
-                        udp_only=True)
+    probe = start_probe(ros_domain, {'speed': 1.5, 'depth': setpoint, 'heading': 0.0}, deep=True)
     pid = None
     try:
         start_trimmed_vehicle(procs, probe, setpoint)
@@ -311,14 +298,12 @@ def stall_speed_controller_at_2x(procs, ros_domain, stall, extra=()):
     (or, ``'sim'``, until the plant is 2 * state_timeout of simulated time further), then
     resumed. Returns (probe (closed), bringup log, median propeller command before, number
     of propeller commands the probe had received before the stall)."""
-    probe = start_probe(ros_domain, {'speed': 1.5, 'depth': 1.0, 'heading': 0.0}, deep=True,
-                        udp_only=True)
+    probe = start_probe(ros_domain, {'speed': 1.5, 'depth': 1.0, 'heading': 0.0}, deep=True)
     pid = None
     try:
         procs.start('bringup', [AUV, 'bringup', '--sim-time',
                                 '--set', 'plant.real_time_factor:=2.0',
-                                '--set', 'plant.initial_speed:=1.5', *extra],
-                    env=procs.env(**UDP_ONLY))
+                                '--set', 'plant.initial_speed:=1.5', *extra])
         wait_for(procs, 'bringup', r'all 4 processes ready', timeout=90)
         cruising = probe.wait_for(lambda: len([v for _, _, v in joint_series(
             probe, topics.ACTUATORS_CMD, 'propeller') if v > 100.0]) > 200, 60)
@@ -418,7 +403,14 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
                                                          extra=('--set', 'plant.max_lead:=0.0'))
     found = re.search(r'state gap: no odom for \d+\.\d+ s', log) or \
         re.search(r'no odom for more than 0.5 s: FAILSAFE', log)
-    assert found, log[-3000:]
+    if not found:  # seen once on a quiet machine, its log lost: keep what tells the cause
+        stamps = [st * 1e-9 for _, st, _ in joint_series(probe, topics.ACTUATORS_CMD,
+                                                         'propeller')[max(n - 1, 0):]]
+        jump = max((b - a for a, b in zip(stamps, stamps[1:])), default=float('nan'))
+        pytest.fail(f'no gap reported; the states the speed controller answered from its last '
+                    f'command before the stall on ({len(stamps)}, {stamps[0]:.3f} -> '
+                    f'{stamps[-1]:.3f} s) are at most {jump:.3f} s apart; its lines:\n'
+                    + '\n'.join(x for x in log.splitlines() if '[speed_controller]' in x))
     errors = [m for _, lv, m, _ in diag_values(probe, '/speed_controller')
               if lv == convert.DIAG_ERROR and ('state gap' in m or 'odom older' in m)]
     assert errors, diag_values(probe, '/speed_controller')[-5:]
@@ -483,10 +475,10 @@ def test_a_stalled_real_time_plant_keeps_its_model_time_on_its_stamps(procs, ros
                                                                       stall_s, skipped_s):
     """Before d76c1a8 a stall lost the model time it lasted while the stamps (wall clock) did not:
     every controller then integrated a 0.37 s dt over a state that had not moved."""
-    probe = start_probe(ros_domain, {}, udp_only=True)
+    probe = start_probe(ros_domain, {})
     try:
         procs.start('plant', [os.path.join(os.path.dirname(AUV), 'plant'), '--ros-args',
-                              '-p', 'initial_speed:=1.5'], env=procs.env(**UDP_ONLY))
+                              '-p', 'initial_speed:=1.5'])
 
         def offsets(since_ns=0, until_ns=None):
             """(stamp - model time) [s] of the plant's 1 Hz reports, and their counters."""

@@ -29,7 +29,7 @@ import pytest
 
 from auv_msgs_py import convert, topics
 from tests.e2e.test_faults import FIN_RATE_MAX, ground_truth_depths, start_probe, \
-    start_trimmed_vehicle, UDP_ONLY
+    start_trimmed_vehicle
 from tests.e2e.util import AUV, child_pid, CONTROLLERS, diag_values, joint_series, STOP_S, \
     wait_for
 
@@ -57,8 +57,7 @@ def stall_vehicle(procs, probe, seconds):
 
 def test_sigstop_of_a_composed_vehicle_for_2_s(procs, ros_domain):
     setpoint = 3.0
-    probe = start_probe(ros_domain, {'speed': 1.5, 'depth': setpoint, 'heading': 0.0}, deep=True,
-                        udp_only=True)
+    probe = start_probe(ros_domain, {'speed': 1.5, 'depth': setpoint, 'heading': 0.0}, deep=True)
     try:
         start_trimmed_vehicle(procs, probe, setpoint, extra=('--compose',), processes=1)
         w_stop, w_cont, mark = stall_vehicle(procs, probe, 2.0)
@@ -117,13 +116,12 @@ def test_a_composed_vehicle_stalled_at_2x_sim_time_stops_its_clock_and_nobody_no
     """The process-per-node stall at 2x sim time is a controller falling behind a plant that runs
     on (``test_faults.py``); composed, the plant stops with its controllers, and so does /clock --
     even with the plant's pacing off (max_lead 0: nothing waits for anything)."""
-    probe = start_probe(ros_domain, {'speed': 1.5, 'depth': 1.0, 'heading': 0.0}, deep=True,
-                        udp_only=True)
+    probe = start_probe(ros_domain, {'speed': 1.5, 'depth': 1.0, 'heading': 0.0}, deep=True)
     try:
         procs.start('bringup', [AUV, 'bringup', '--compose', '--sim-time',
                                 '--set', 'plant.real_time_factor:=2.0',
                                 '--set', 'plant.initial_speed:=1.5',
-                                '--set', 'plant.max_lead:=0.0'], env=procs.env(**UDP_ONLY))
+                                '--set', 'plant.max_lead:=0.0'])
         wait_for(procs, 'bringup', r'all 1 processes ready', timeout=90)
         assert probe.wait_for(lambda: len([v for _, _, v in joint_series(
             probe, topics.ACTUATORS_CMD, 'propeller') if v > 100.0]) > 200, 60)
