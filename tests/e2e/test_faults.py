@@ -125,7 +125,7 @@ def test_kill_9_recorder_then_plant_during_a_dive(procs, ros_domain, tmp_path):
         n_before = len(ground_truth_depths(probe))
         assert probe.wait_for(lambda: len(ground_truth_depths(probe)) > n_before + 20, 5)
         plant = child_pid(procs, 'bringup', 'plant')
-        w_kill = time.time_ns()
+        w_kill, m_kill = time.time_ns(), time.monotonic()
         os.kill(plant, signal.SIGKILL)
         # latency = the controller's own stamp of its ERROR status (real time: the system clock)
         # minus the receipt of the last odom it took (reported with the status), so neither a
@@ -146,7 +146,23 @@ def test_kill_9_recorder_then_plant_during_a_dive(procs, ros_domain, tmp_path):
         print('failsafe latency after the last odom [s]:',
               {c: round(v, 3) for c, v in latency.items()},
               '; last odom taken after the kill [s]:', {c: round(v, 3) for c, v in lag.items()})
-        assert all(STATE_TIMEOUT <= v <= STATE_TIMEOUT + 0.2 for v in latency.values()), latency
+        if not all(STATE_TIMEOUT <= v <= STATE_TIMEOUT + 0.2 for v in latency.values()):
+            # seen in 2 of 7 busy-core CI runs: all three controllers late together by 1.02-1.03 s
+            # or 2.03 s. What the probe received after the kill (s after it, its clock) tells a
+            # stalled sender from a stalled probe: commands (failsafe ones) and statuses by node.
+            heard = {}
+            for joint in ('propeller', 'stern_plane', 'rudder'):
+                got = [(round(t - m_kill, 3), v) for t, _, v in
+                       joint_series(probe, topics.ACTUATORS_CMD, joint) if t >= m_kill]
+                heard[joint] = {'last loop command': max((t for t, v in got if v != 0.0),
+                                                         default=None),
+                                'first failsafe ones': [t for t, v in got if v == 0.0][:3]}
+            for t, arr in probe.received(topics.DIAGNOSTICS):
+                if t >= m_kill:
+                    heard.setdefault(arr.status[0].name, []).append(
+                        (round(t - m_kill, 3), arr.status[0].level))
+            pytest.fail(f'failsafe latency {latency} not within [{STATE_TIMEOUT}, '
+                        f'{STATE_TIMEOUT + 0.2}] s; received after the kill: {heard}')
         wait_for(procs, 'bringup', r'plant died: killed by SIGKILL \(-9\)')
         wait_for(procs, 'bringup', r'respawned plant \(pid \d+\)')
         # The respawned plant is told apart by its stamps (real time: its clock), not by when it
