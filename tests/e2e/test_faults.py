@@ -20,7 +20,8 @@ What this file adds:
   stamps), commands neutral until the respawned plant's first state (told apart by its stamps),
   then all three are OK again;
 * a **stall of a controller at 2x sim time** (SIGSTOP 0.6 s): the plant waits for it (no gap);
-  with that pacing off, the gap is logged, reported ERROR and resumed from the applied value;
+  with that pacing off, the gap is logged, reported ERROR and resumed from the applied value (or,
+  when the frozen queues kept every state of the stall, taken late without a gap or a reset);
 * **SIGSTOP** of the depth controller for 2 s, then SIGCONT: the plant neutralises exactly its joint
   (``stale_joints`` = ``stern_plane``, the fin reaches 0), the other loops are unaffected, the
   controller resumes without a fin step the actuator could not follow, and the vehicle stays in a
@@ -414,18 +415,42 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
     watchdog (FAILSAFE) or, in sim time usually, on_state (``state gap``: the watchdog cannot run
     before the /clock that reveals the gap, or the frozen queue held only the newest states) --
     it is logged and reported ERROR on /diagnostics, and the loop resumes from the propeller
-    speed the plant applies, not from zero as it silently did."""
+    speed the plant applies, not from zero as it silently did. Unless the frozen process's
+    queues kept the stall's states: then the controller takes them all, late, none more than
+    state_timeout after the one before. It has no gap to report and must not reset; the plant's
+    timeout of its command shows in the shaft speed the plant reports."""
     probe, log, cruise, n = stall_speed_controller_at_2x(procs, ros_domain, stall='sim',
                                                          extra=('--set', 'plant.max_lead:=0.0'))
     found = re.search(r'state gap: no odom for \d+\.\d+ s', log) or \
         re.search(r'no odom for more than 0.5 s: FAILSAFE', log)
-    if not found:  # seen once on a quiet machine, its log lost: keep what tells the cause
-        stamps = [st * 1e-9 for _, st, _ in joint_series(probe, topics.ACTUATORS_CMD,
-                                                         'propeller')[max(n - 1, 0):]]
-        jump = max((b - a for a, b in zip(stamps, stamps[1:])), default=float('nan'))
+    cmds = [(s, v) for _, s, v in joint_series(probe, topics.ACTUATORS_CMD, 'propeller')]
+    last_before = max(st for st, _ in cmds[:n])
+    # the stamps of the states the controller answered, from its last command before the stall
+    answered = [st * 1e-9 for st, _ in cmds[max(n - 1, 0):]]
+    widest = max((b - a for a, b in zip(answered, answered[1:])), default=0.0)
+    applied = {s: v for _, s, v in joint_series(probe, topics.ACTUATORS_STATE, 'propeller')}
+    if not found and widest <= STATE_TIMEOUT:
+        # The frozen process's queues held enough of the stall's states that the controller,
+        # resumed, answered them all in order and late, never more than state_timeout apart (CI
+        # on 66251ee: 369 states, at most 0.380 s apart). It had no gap to report and must not
+        # reset. The plant, which did not wait, timed its late command out: the shaft it
+        # reports ran down during the stall.
+        resets = [float(x) for x in re.findall(
+            r'\[speed_controller\]: in control from the state stamped (\d+\.\d+) s', log)]
+        assert all(r * 1e9 <= last_before for r in resets), resets
+        assert all(v != 0.0 for _, v in cmds[n:]), 'failsafe commands without a failsafe'
+        during = [applied[s] for s in sorted(applied)
+                  if last_before <= s <= last_before + 2 * STATE_TIMEOUT * 1e9]
+        # (a shaft still spinning up to the command would only rise)
+        assert during and min(during) < 0.9 * during[0], (during[0], during[-5:])
+        print(f'no gap in the stream the speed controller took ({len(answered)} states, at most '
+              f'{widest:.3f} s apart): answered late, no reset; the plant timed the command '
+              f'out (shaft {during[0]:.1f} -> {min(during):.1f} rad/s)')
+        return
+    if not found:  # a gap in what the controller took, and nothing said: the bug of issue 11
         pytest.fail(f'no gap reported; the states the speed controller answered from its last '
-                    f'command before the stall on ({len(stamps)}, {stamps[0]:.3f} -> '
-                    f'{stamps[-1]:.3f} s) are at most {jump:.3f} s apart; its lines:\n'
+                    f'command before the stall on ({len(answered)}, {answered[0]:.3f} -> '
+                    f'{answered[-1]:.3f} s) are up to {widest:.3f} s apart; its lines:\n'
                     + '\n'.join(x for x in log.splitlines() if '[speed_controller]' in x))
     errors = [m for _, lv, m, _ in diag_values(probe, '/speed_controller')
               if lv == convert.DIAG_ERROR and ('state gap' in m or 'odom older' in m)]
@@ -436,12 +461,9 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
         assert max(gaps) >= 1, gaps
     # the first loop command after the gap (failsafe commands are exactly 0) against what the
     # plant applied at the state it answers
-    cmds = [(s, v) for _, s, v in joint_series(probe, topics.ACTUATORS_CMD, 'propeller')]
-    last_before = max(st for st, _ in cmds[:n])
     i = next(i for i in range(n, len(cmds))
              if cmds[i][0] > last_before + STATE_TIMEOUT * 1e9 and cmds[i][1] != 0.0)
     stamp, first = cmds[i]
-    applied = {s: v for _, s, v in joint_series(probe, topics.ACTUATORS_STATE, 'propeller')}
     after = cmds[i:i + 100]
     # the drained backlog can hold more than one gap (the frozen queue kept only some states):
     # each resets the loop, from the shaft speed the plant applied at that step, which falls
