@@ -21,7 +21,8 @@ What this file adds:
   then all three are OK again;
 * a **stall of a controller at 2x sim time** (SIGSTOP 0.6 s): the plant waits for it (no gap);
   with that pacing off, the gap is logged, reported ERROR and resumed from the applied value (or,
-  when the frozen queues kept every state of the stall, taken late without a gap or a reset);
+  when the frozen queues kept the stall's states no more than state_timeout apart, they are taken
+  late, with no gap and no reset);
 * **SIGSTOP** of the depth controller for 2 s, then SIGCONT: the plant neutralises exactly its joint
   (``stale_joints`` = ``stern_plane``, the fin reaches 0), the other loops are unaffected, the
   controller resumes without a fin step the actuator could not follow, and the vehicle stays in a
