@@ -44,8 +44,8 @@ import pytest
 from sensor_msgs.msg import JointState
 
 from auv_msgs_py import convert, qos, topics
-from tests.e2e.util import AUV, child_pid, CONTROLLERS, diag_values, joint_series, run_cli, \
-    STOP_S, wait_for, wait_until
+from tests.e2e.util import AUV, child_pid, CONTROLLERS, diag_values, first_fault, \
+    joint_series, resets, run_cli, STOP_S, wait_for, wait_until
 from tests.support.modes import per_node
 from tests.support.probe import Probe
 
@@ -422,8 +422,7 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
     timeout of its command shows in the shaft speed the plant reports."""
     probe, log, cruise, n = stall_speed_controller_at_2x(procs, ros_domain, stall='sim',
                                                          extra=('--set', 'plant.max_lead:=0.0'))
-    found = re.search(r'state gap: no odom for \d+\.\d+ s', log) or \
-        re.search(r'no odom for more than 0.5 s: FAILSAFE', log)
+    found = first_fault(log, 'speed_controller')  # (CI: a depth_controller gap taken for it)
     cmds = [(s, v) for _, s, v in joint_series(probe, topics.ACTUATORS_CMD, 'propeller')]
     last_before = max(st for st, _ in cmds[:n])
     # the stamps of the states the controller answered, from its last command before the stall
@@ -436,9 +435,8 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
         # on 66251ee: 369 states, at most 0.380 s apart). It had no gap to report and must not
         # reset. The plant, which did not wait, timed its late command out: the shaft it
         # reports ran down during the stall.
-        resets = [float(x) for x in re.findall(
-            r'\[speed_controller\]: in control from the state stamped (\d+\.\d+) s', log)]
-        assert all(r * 1e9 <= last_before for r in resets), resets
+        taken = resets(log, 'speed_controller')
+        assert all(t * 1e9 <= last_before for t, _ in taken), taken
         assert all(v != 0.0 for _, v in cmds[n:]), 'failsafe commands without a failsafe'
         during = [applied[s] for s in sorted(applied)
                   if last_before <= s <= last_before + 2 * STATE_TIMEOUT * 1e9]
@@ -456,7 +454,7 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
     errors = [m for _, lv, m, _ in diag_values(probe, '/speed_controller')
               if lv == convert.DIAG_ERROR and ('state gap' in m or 'odom older' in m)]
     assert errors, diag_values(probe, '/speed_controller')[-5:]
-    if 'state gap' in found.group(0):
+    if found.group(1).startswith('state gap'):
         gaps = [int(v.get('state_gaps', 0)) for _, _, _, v in
                 diag_values(probe, '/speed_controller')]
         assert max(gaps) >= 1, gaps
@@ -473,7 +471,7 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
     # resets at 57.4, 49.9 and 25.3 rad/s, each exact)
     ratios = [(v / applied[s], s, v) for s, v in after if applied.get(s, 0.0) > 1.0]
     low = min(ratios) if ratios else (float('nan'), stamp, float('nan'))
-    print(f'{found.group(0)}: cruise {cruise:.1f}, applied at resume {applied[stamp]:.1f}, '
+    print(f'{found.group(1)}: cruise {cruise:.1f}, applied at resume {applied[stamp]:.1f}, '
           f'first command {first:.1f}, lowest command / applied in the next 100 {low[0]:.2f}')
     # On a failure say what happened, not only that it did: each command of the second after the
     # resume with its stamp, the value the plant applied at that step and the surge speed, and
@@ -495,18 +493,15 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
         [f'{len(ratios)} commands judged; lowest {low[2]:.1f} at {low[1] * 1e-9:.3f} s < half '
          f'the applied {applied.get(low[1], nan):.1f}'] + own[-8:] + trail)
     # every reset after the stall took the value the plant applied at its own state
-    resets = [(float(a), float(b)) for a, b in re.findall(
-        r'speed_controller\]: in control from the state stamped (\d+\.\d+) s, from the applied '
-        r'propeller (-?\d+\.?\d*(?:e[-+]?\d+)?)', log)]
-    resets = [(t, v) for t, v in resets if t * 1e9 > last_before]
+    after_stall = [(t, v) for t, v in resets(log, 'speed_controller') if t * 1e9 > last_before]
     checked = 0
-    for t, v in resets:
+    for t, v in after_stall:
         near = [s for s in applied if abs(s - t * 1e9) < 1e6]
         if near:  # (a state whose actuators/state the probe missed cannot be judged)
             checked += 1
             assert abs(v - applied[near[0]]) <= 0.05 * abs(applied[near[0]]) + 0.01, \
                 (t, v, applied[near[0]], own[-8:])
-    assert checked, ('no reset after the stall could be judged', resets, own[-8:])
+    assert checked, ('no reset after the stall could be judged', after_stall, own[-8:])
 
 
 @pytest.mark.parametrize('stall_s, skipped_s', [(0.5, 0.0), (1.5, 0.5)])

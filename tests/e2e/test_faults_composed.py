@@ -20,7 +20,6 @@ as_a_unit``. The stall of a real-time plant outside bringup does not depend on t
 (``test_faults.py::test_a_stalled_real_time_plant_keeps_its_model_time_on_its_stamps``).
 """
 import os
-import re
 import signal
 import time
 
@@ -30,8 +29,8 @@ import pytest
 from auv_msgs_py import convert, topics
 from tests.e2e.test_faults import FIN_RATE_MAX, ground_truth_depths, start_probe, \
     start_trimmed_vehicle
-from tests.e2e.util import AUV, child_pid, CONTROLLERS, diag_values, joint_series, STOP_S, \
-    wait_for
+from tests.e2e.util import AUV, child_pid, CONTROLLERS, diag_values, first_fault, \
+    joint_series, resets, STOP_S, wait_for
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -78,7 +77,7 @@ def test_sigstop_of_a_composed_vehicle_for_2_s(procs, ros_domain):
     # 1. loud: the plant says what it skipped; each loop says it lost its state
     assert 's of model time skipped (at most 1 s is caught up)' in after, after[-3000:]
     for c in CONTROLLERS:
-        assert re.search(rf'\[{c}\][^\n]*(state gap: no odom for|FAILSAFE)', after), (c, after)
+        assert first_fault(after, c), (c, after)
         errors = [arr.status[0].message for _, arr in probe.received(topics.DIAGNOSTICS)
                   if arr.status[0].name == f'/{c}' and arr.status[0].level == convert.DIAG_ERROR
                   and convert.stamp_to_ns(arr.header.stamp) > w_stop]
@@ -88,15 +87,14 @@ def test_sigstop_of_a_composed_vehicle_for_2_s(procs, ros_domain):
     #    first command there starts at that value
     for c in CONTROLLERS:
         joint = JOINTS[c]
-        m = re.search(rf'\[{c}\][^\n]*in control from the state stamped ([0-9.]+) s, from the '
-                      rf'applied {joint} (\S+)', after)
-        assert m, (c, after[-3000:])
+        taken = resets(after, c)
+        assert taken, (c, after[-3000:])
+        at, taken = taken[0]
         applied = {s: v for _, s, v in joint_series(probe, topics.ACTUATORS_STATE, joint)}
-        stamp = min(applied, key=lambda s: abs(s - float(m.group(1)) * 1e9))
-        assert abs(stamp - float(m.group(1)) * 1e9) < 1e6, (c, m.group(0))  # printed to 1 ms
-        taken = float(m.group(2))
+        stamp = min(applied, key=lambda s: abs(s - at * 1e9))
+        assert abs(stamp - at * 1e9) < 1e6, (c, at, taken)  # printed to 1 ms
         assert taken == pytest.approx(applied[stamp], rel=1e-3, abs=1e-4), \
-            (c, m.group(0), applied[stamp])
+            (c, at, taken, applied[stamp])
         first = next((v for _, s, v in joint_series(probe, topics.ACTUATORS_CMD, joint)
                       if s == stamp), None)
         assert first is not None, (c, 'no command answers the state it took control at')

@@ -60,4 +60,22 @@ def joint_series(probe, topic, joint):
     return out
 
 
+def resets(log, node):
+    """``[(stamp_s, applied)]`` a controller logged as where it took (back) control:
+    its ``in control from the state stamped <s> s, from the applied <joint> <value>`` lines, in
+    the order logged. Only ``node``'s own lines: another loop's reset is not this one's."""
+    return [(float(a), float(b)) for a, b in re.findall(
+        rf'\[{re.escape(node)}\]: in control from the state stamped (\d+\.\d+) s, from the '
+        r'applied \w+ (-?\d+\.?\d*(?:e[-+]?\d+)?)', log)]
+
+
+def first_fault(log, node):
+    """The first line in which ``node`` reported losing its state -- ``state gap: ...`` (found
+    by on_state) or ``... FAILSAFE`` (found by the watchdog) -- as a ``re.Match`` whose group 1
+    is the report; None if it reported neither. On a busy core another loop can report a gap
+    of its own in the same run, so a whole-log search would name the wrong node's."""
+    return re.search(rf'\[{re.escape(node)}\]: (state gap: no odom for \d+\.\d+ s'
+                     r'|no odom for more than [\d.]+ s: FAILSAFE)', log)
+
+
 wait_until = _poll  # one polling helper for every test (tests/support/probe.py)
