@@ -14,11 +14,14 @@ import tempfile
 
 import pytest
 
+from auv_msgs_py import transport
+
 from auv_bringup_scripts.launch.procutil import allocate_domain, ISOLATION, isolated_env, pid_alive, \
     release_domain, start_process, stop_process
 
 def pytest_configure(config):
     os.environ.update(ISOLATION)
+    transport.use_loopback()  # as every project process does (the probe too)
     os.environ['ROS_DOMAIN_ID'] = str(allocate_domain())
     os.environ.setdefault('ROS_LOG_DIR', os.path.join(tempfile.gettempdir(), 'auv-adrc-ros-log'))
 

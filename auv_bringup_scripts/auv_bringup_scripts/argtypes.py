@@ -178,4 +178,6 @@ def node_main(prog, doc, add_arguments, run, argv=None, **parser_kwargs):
         args = parser.parse_args(argv)
     except SystemExit as exc:
         return int(exc.code or 0)
+    from auv_msgs_py import transport
+    transport.use_loopback()  # before the node's participant: the transport module says why
     return run(args, ros_args)

@@ -91,6 +91,8 @@ def _main(argv):
     argv, ros_args = split_ros_args(argv)
     args = parser.parse_args(argv)
     args.ros_args = ros_args
+    from auv_msgs_py import transport
+    transport.use_loopback()  # for the verbs' own participants (auv_msgs_py.transport)
     if args.verb is None:
         parser.print_help()
         return 2

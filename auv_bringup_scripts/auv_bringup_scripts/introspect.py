@@ -30,6 +30,7 @@ import time
 
 from auv_bringup_scripts.argtypes import domain_id, nonnegative_float
 from auv_bringup_scripts.recorder import resolve_topic
+from auv_msgs_py import transport
 
 __all__ = ['add_common_arguments', 'CliNode', 'CliError', 'node_names', 'full_node_name',
            'split_node_name', 'in_namespace', 'wait_for_node', 'call_service', 'run_verb',
@@ -182,6 +183,7 @@ class CliNode:
         from auv_bringup_scripts.launch.procutil import ISOLATION
         domain = getattr(self.args, 'domain_id', None)
         os.environ.update(ISOLATION)
+        transport.use_loopback()  # (auv_msgs_py.transport)
         if domain is not None:
             os.environ['ROS_DOMAIN_ID'] = str(domain)
         rclpy.init(args=['auv', *(getattr(self.args, 'ros_args', None) or [])])

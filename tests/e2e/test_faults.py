@@ -61,11 +61,10 @@ def ground_truth_depths(probe, since=None):
             if since is None or t >= since]
 
 
-#: Every process here, the probe too, runs Fast DDS with its shared-memory transport: under
-#: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST rmw_fastrtps (Jazzy) sets the transports itself
-#: (shared memory + UDPv4) and FASTDDS_BUILTIN_TRANSPORTS is not read. These tests set it to
-#: UDPv4 until 2026-12-17 to keep a frozen process's /dev/shm state away from the others; a
-#: process started so still mapped /dev/shm/fastrtps_port* (/proc/<pid>/maps), so they never did.
+#: Every process here, the probe too, sends its data over UDP loopback with the project's profile
+#: (auv_msgs_py.transport; tests/e2e/test_transport.py checks that none has a shared-memory port).
+#: FASTDDS_BUILTIN_TRANSPORTS=UDPv4, set here until 2026-12-17, never took effect: under
+#: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST rmw_fastrtps (Jazzy) sets the transports itself.
 def start_probe(ros_domain, setpoints, deep=False):
     probe = Probe(ros_domain)
     probe.subscribe(topics.DIAGNOSTICS, DiagnosticArray)

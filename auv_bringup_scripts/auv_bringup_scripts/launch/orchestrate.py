@@ -48,6 +48,7 @@ from auv_bringup_scripts.launch import supervisor as sv
 from auv_bringup_scripts.launch.procutil import group_alive, isolated_env, signal_group, \
     start_process, stop_process
 from auv_bringup_scripts.launch.supervisor import describe_exit, record_output
+from auv_msgs_py import transport
 
 __all__ = ['Orchestrator', 'describe_exit', 'record_output']
 
@@ -326,6 +327,7 @@ class Orchestrator:
                 keep = ('ROS_AUTOMATIC_DISCOVERY_RANGE', 'RMW_IMPLEMENTATION')
                 os.environ.update({k: v for k, v in isolated_env(self.domain_id).items()
                                    if k in keep})
+                transport.use_loopback()  # the monitor's participant too (auv_msgs_py.transport)
                 from auv_bringup_scripts.nodes.bringup_monitor import BringupMonitor
                 self.monitor = BringupMonitor()
             running = self._already_running()

@@ -25,6 +25,8 @@ import signal
 import subprocess
 import time
 
+from auv_msgs_py import transport
+
 __all__ = ['isolated_env', 'start_process', 'stop_process', 'pid_alive', 'group_alive',
            'signal_group', 'allocate_domain', 'release_domain']
 
@@ -47,6 +49,7 @@ def isolated_env(domain_id=None, base=None, extra=None):
     env.setdefault('PYTHONUNBUFFERED', '1')
     if extra:
         env.update({k: str(v) for k, v in extra.items()})
+    transport.use_loopback(env)  # user data over UDP loopback, not SHM (auv_msgs_py.transport)
     return env
 
 

@@ -41,7 +41,7 @@ from auv_bringup_scripts.argtypes import doc_summary, positive_float
 from auv_bringup_scripts.mission import load_mission, measured_value, MissionError, \
     MissionRunner, show_plant, show_value
 from auv_bringup_scripts.setpoint_link import SetpointLinks
-from auv_msgs_py import qos, topics
+from auv_msgs_py import qos, topics, transport
 from auv_msgs_py.convert import parse_odometry
 from auv_msgs_py.nodes import shell
 from auv_msgs_py.validate import ValidationError
@@ -215,6 +215,7 @@ def main(args=None):
     except MissionError as e:
         print(f'mission_player: error:\n{e}', file=sys.stderr)
         return 2
+    transport.use_loopback()  # before the participant (auv_msgs_py.transport)
     rclpy.init(args=argv)
     node = None
     code = 0

@@ -32,6 +32,7 @@ import math
 import os
 import sys
 
+from auv_msgs_py import transport
 from auv_msgs_py.param_table import bound_problem, is_auto_row, unit_of
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -334,6 +335,7 @@ def run_nodes(makers, label, args=None):
     except ValueError as err:
         print(f'{label}: {err}', file=sys.stderr)
         return 2
+    transport.use_loopback()  # before the participant: see auv_msgs_py.transport
     try:
         rclpy.init(args=args)
     except RuntimeError as err:  # rcl's own argument errors (e.g. an unparsable --params-file)
