@@ -273,28 +273,36 @@ def test_sigstop_depth_controller_for_2_s(procs, ros_domain):
     #    states they answer, at least one 10 ms period). A loop that resumed on its stale internal
     #    state (2 s of integration in one step) would step by up to 2 * 0.237 rad; the bound here is
     #    what the actuator itself can follow. The first command after the resume must also start
-    #    at the fin's actual angle, which the plant had neutralised.
+    #    at the fin's angle the plant applied at the state it answers: the state the loop resumes
+    #    at can be one the frozen process's queues kept from the stall (busy-core CI on 00ed3ad:
+    #    a state 1 s before the SIGCONT, applied -0.5 mrad, where the fin was neutral by the
+    #    SIGCONT), and the reset takes the value of its own state, as in the state-gap test.
     cmds = [(s, v) for t, s, v in joint_series(probe, topics.ACTUATORS_CMD, 'stern_plane')
             if s > w_stop]  # in arrival order; the paused controller sent nothing stamped later
     assert len(cmds) > 30, len(cmds)
     fin_at_resume = [v for _, st, v in fin if st < w_cont][-1]
-    first_loop = next(v for _, v in cmds if v != 0.0)
+    first_stamp, first_loop = next((s, v) for s, v in cmds if v != 0.0)
+    # the value the plant applied at the state the first loop command answers (or, if the probe
+    # missed that one, at the newest step before it)
+    fin_then = [v for _, st, v in sorted(fin, key=lambda x: x[1]) if st <= first_stamp][-1]
     steps = [(abs(v1 - v0), max(abs(s1 - s0), 10_000_000) * 1e-9) for (s0, v0), (s1, v1)
              in zip(cmds, cmds[1:])]
     worst = max(d - FIN_RATE_MAX * dt for d, dt in steps)
-    print(f'SIGSTOP: fin at resume {fin_at_resume:.4f} rad, first loop command {first_loop:.4f} '
+    print(f'SIGSTOP: fin at resume {fin_at_resume:.4f} rad, at the state the first loop command '
+          f'answers ({(first_stamp - w_cont) * 1e-6:+.0f} ms) {fin_then:.4f} rad, that command '
+          f'{first_loop:.4f} '
           f'rad, largest step {max(d for d, _ in steps):.4f} rad, worst excess over the rate '
           f'limit {worst:.2e} rad')
-    # After failsafe the loop is reset to the measured state with the applied (neutral) fin and
-    # its first step uses nominal_dt = 0.01 s, so the first command is within fin_rate_max * 0.01
-    # = 5 mrad of neutral; a loop resuming on its 2 s old internal state (dt = 2 s) could command
-    # up to u_max = 0.237 rad at once.
+    # After the gap the loop is reset to the measured state with the fin applied at that state
+    # and its first step uses nominal_dt = 0.01 s, so the first command is within
+    # fin_rate_max * 0.01 = 5 mrad of that fin; a loop resuming on its 2 s old internal state
+    # (dt = 2 s) could command up to u_max = 0.237 rad at once.
     odom = sorted(convert.stamp_to_ns(m.header.stamp) for _, m in
                   probe.received(topics.ODOM_GROUND_TRUTH))
     around = [round((s - w_cont) * 1e-6) for s in odom if w_cont - 4e8 < s < w_cont + 2e8]
     trace = [(round((s - w_cont) * 1e-6, 1), round(v, 4)) for s, v in cmds[:25]]
-    assert abs(first_loop - fin_at_resume) <= FIN_RATE_MAX * 0.01 + 1e-4, \
-        (first_loop, fin_at_resume, 'commands (ms after SIGCONT, rad):', trace,
+    assert abs(first_loop - fin_then) <= FIN_RATE_MAX * 0.01 + 1e-4, \
+        (first_loop, fin_then, fin_at_resume, 'commands (ms after SIGCONT, rad):', trace,
          'odom stamps around SIGCONT (ms):', around)
     assert worst <= 1e-6, 'a stern-plane step faster than the servo can follow'
     # the controller is tracking again (its own OK status, stamped after the resume)
