@@ -43,6 +43,13 @@ def main():
                 break
     except (KeyboardInterrupt, ExternalShutdownException):
         code = 0  # SIGINT: as KeyboardInterrupt, or rclpy's handler shut the context down first
+    except RuntimeError:  # rclpy's RCLError
+        # rclpy's SIGINT handler shut the context down between two spin_once calls, and the
+        # next one failed to create its timeout timer on it (CI, busy core: "failed to create
+        # timer: the given context is not valid"): that is the same Ctrl-C
+        if rclpy.ok():
+            raise
+        code = 0
     node.destroy_node()
     rclpy.try_shutdown()
     return code
