@@ -75,7 +75,8 @@ def main(argv=None):
             return _main(sys.argv[1:] if argv is None else argv)
         finally:  # also after --help (SystemExit): a closed pipe fails here, not at exit
             sys.stdout.flush()
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # between the parser and the verb (parsing, the domain check)
+        print('auv: interrupted', file=sys.stderr)
         return 130
     except BrokenPipeError:
         _silence_stdout()
@@ -91,8 +92,6 @@ def _main(argv):
     argv, ros_args = split_ros_args(argv)
     args = parser.parse_args(argv)
     args.ros_args = ros_args
-    from auv_msgs_py import transport
-    transport.use_loopback()  # for the verbs' own participants (auv_msgs_py.transport)
     if args.verb is None:
         parser.print_help()
         return 2
@@ -101,6 +100,8 @@ def _main(argv):
         print(f'auv {args.verb}: {problem}', file=sys.stderr)
         return 2
     try:
+        from auv_msgs_py import transport
+        transport.use_loopback()  # for the verbs' own participants (auv_msgs_py.transport)
         return int(args._main(args) or 0)
     except KeyboardInterrupt:
         print(f'auv {args.verb}: interrupted', file=sys.stderr)
