@@ -465,10 +465,20 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
         gaps = [int(v.get('state_gaps', 0)) for _, _, _, v in
                 diag_values(probe, '/speed_controller')]
         assert max(gaps) >= 1, gaps
-    # the first loop command after the gap (failsafe commands are exactly 0) against what the
-    # plant applied at the state it answers
-    i = next(i for i in range(n, len(cmds))
-             if cmds[i][0] > last_before + STATE_TIMEOUT * 1e9 and cmds[i][1] != 0.0)
+    own = [ln for ln in log.splitlines() if 'speed_controller' in ln and (
+        'gap' in ln or 'FAILSAFE' in ln or 'in control' in ln or 'fresh odom' in ln)]
+    # The first loop command after the gap (failsafe commands are exactly 0), judged against what
+    # the plant applied at the state it answers, is the one answering the state the controller
+    # says it took control back at (its first reset after the stall), not the first command
+    # stamped state_timeout after its last one before the stall: a gap in receipt time (it drained
+    # the stall's states, then its clock's backlog moved its clock on) resets at a state only
+    # 10 ms after the last one taken (busy-core CI on dc0ccd3: last command before the stall
+    # 5.390 s, reset at 5.830 s from 147.3 rad/s; the first command stamped after 5.890 s
+    # answered 6.350 s, the loop saturated at 159.7 while the plant's shaft had run down to 94.5)
+    after_stall = [(t, v) for t, v in resets(log, 'speed_controller') if t * 1e9 > last_before]
+    assert after_stall, ('the controller logged no reset after the stall', own[-8:])
+    took_back = after_stall[0][0] * 1e9 - 1e6  # (the log gives the stamp to the millisecond)
+    i = next(i for i in range(n, len(cmds)) if cmds[i][0] >= took_back and cmds[i][1] != 0.0)
     stamp, first = cmds[i]
     after = cmds[i:i + 100]
     # the drained backlog can hold more than one gap (the frozen queue kept only some states):
@@ -488,8 +498,6 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
     nan = float('nan')
     trail = [f'{(s - stamp) * 1e-6:+.0f} ms: cmd {v:.1f}, applied {applied.get(s, nan):.1f}, '
              f'u {surge.get(s, nan):.3f}' for s, v in after]
-    own = [ln for ln in log.splitlines() if 'speed_controller' in ln and (
-        'gap' in ln or 'FAILSAFE' in ln or 'in control' in ln or 'fresh odom' in ln)]
     # within 5 % of the applied value, or within one first loop step (1.7 rad/s in every run seen)
     # when a long stall has let the shaft run down almost to rest (CI: 2.4 from 0.7 rad/s)
     assert abs(first - applied[stamp]) < max(0.05 * applied[stamp], FIRST_STEP), '\n'.join(
@@ -500,7 +508,6 @@ def test_a_state_gap_is_loud_and_resumes_from_the_applied_value(procs, ros_domai
         [f'{len(ratios)} commands judged; lowest {low[2]:.1f} at {low[1] * 1e-9:.3f} s < half '
          f'the applied {applied.get(low[1], nan):.1f}'] + own[-8:] + trail)
     # every reset after the stall took the value the plant applied at its own state
-    after_stall = [(t, v) for t, v in resets(log, 'speed_controller') if t * 1e9 > last_before]
     checked = 0
     for t, v in after_stall:
         near = [s for s in applied if abs(s - t * 1e9) < 1e6]
